@@ -1,0 +1,1 @@
+"""haptic-teleop application: kinematics, control, haptic loop, teleoperation, sessions, UI."""

@@ -1,0 +1,56 @@
+"""Command-line entry point `haptic-teleop`.
+
+Each subcommand lives in the module of its concept and exposes
+`register(subparsers)`; this file only assembles them and maps errors to exit
+codes: 0 done, 1 crash, 2 bad input (one line, no traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from app.errors import InputError
+from drivers.errors import DriverInputError
+from sim.errors import SimInputError
+
+# Modules that add subcommands, in the order `--help` lists them.
+COMMAND_MODULES = [
+    "app.device_cli",
+]
+
+INPUT_ERRORS = (InputError, SimInputError, DriverInputError)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="haptic-teleop",
+        description="Haptic teleoperation with a fault-tolerant Stewart-platform master device.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    parser = build_parser()
+    if not argv and "ui" in parser._subparsers._group_actions[0].choices:  # noqa: SLF001
+        argv = ["ui"]
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except INPUT_ERRORS as exc:
+        print(f"haptic-teleop: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,178 @@
+"""The device description file: geometry, masses, actuator and sensor of a Stewart device.
+
+`DeviceDescription.default()` is the thesis device shipped in
+`app/data/thesis_device.toml`; users pass their own with `--device-file`.
+Lengths in metres, masses in kg, forces in N, legs in thesis order 1..6.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from app.config import Table, load_toml
+
+
+@dataclass(frozen=True)
+class ActuatorSpec:
+    model: str
+    stroke: float             # usable stroke [m]
+    mid_stroke_length: float  # pin-to-pin length at mid-stroke [m]
+    housing_mass: float       # [kg]
+    housing_com: float        # housing COM from the universal joint [m]
+    rod_mass: float           # [kg]
+    rod_com: float            # rod COM back from the spherical joint [m]
+    rated_force: float        # [N]
+    max_force: float          # [N]
+    position_counts: int      # position resolution over the stroke
+
+    @property
+    def min_length(self) -> float:
+        return self.mid_stroke_length - self.stroke / 2
+
+    @property
+    def max_length(self) -> float:
+        return self.mid_stroke_length + self.stroke / 2
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    model: str
+    mass: float                            # sensor body on the platform [kg]
+    height: float                          # sensing site above the platform centre [m]
+    force_resolution: float                # [N per count]
+    torque_resolution: float               # [N m per count]
+    force_capacity: tuple[float, float, float]   # [N]
+    torque_capacity: tuple[float, float, float]  # [N m]
+    force_noise: float                     # std [N]
+    torque_noise: float                    # std [N m]
+
+
+@dataclass(frozen=True)
+class HandleSpec:
+    mass: float        # [kg]
+    com_height: float  # COM above the sensing site [m]
+
+
+@dataclass(frozen=True)
+class DeviceDescription:
+    name: str
+    base_joints: np.ndarray       # (6, 3) a_i in the base frame [m]
+    platform_joints: np.ndarray   # (6, 3) b_i in the platform frame [m]
+    home_pose: np.ndarray         # (6,) [px, py, pz, roll, pitch, yaw]
+    platform_mass: float          # [kg]
+    platform_inertia: np.ndarray  # (3,) principal inertia about the centre [kg m^2]
+    actuator: ActuatorSpec
+    sensor: SensorSpec
+    handle: HandleSpec
+    source: str = "<default>"
+
+    @staticmethod
+    def default() -> DeviceDescription:
+        ref = resources.files("app") / "data" / "thesis_device.toml"
+        with resources.as_file(ref) as path:
+            return DeviceDescription.from_file(path)
+
+    @staticmethod
+    def from_file(path: str | Path) -> DeviceDescription:
+        return parse_device(load_toml(path))
+
+
+def parse_device(doc: Table) -> DeviceDescription:
+    geo = doc.table("geometry")
+    base = np.array(geo.matrix("base_joints", 6, 3))
+    plat = np.array(geo.matrix("platform_joints", 6, 3))
+    home = np.array(geo.vector("home_pose", 6))
+    geo.finish()
+
+    pl = doc.table("platform")
+    mass = pl.number("mass", positive=True)
+    inertia = np.array(pl.vector("inertia", 3))
+    if np.any(inertia <= 0):
+        raise pl.error("inertia", "principal inertias must be > 0")
+    ixx, iyy, izz = inertia
+    if ixx + iyy < izz or ixx + izz < iyy or iyy + izz < ixx:
+        raise pl.error("inertia", "violates the triangle inequality (no rigid body has it)")
+    pl.finish()
+
+    ac = doc.table("actuator")
+    actuator = ActuatorSpec(
+        model=ac.string("model"),
+        stroke=ac.number("stroke", positive=True),
+        mid_stroke_length=ac.number("mid_stroke_length", positive=True),
+        housing_mass=ac.number("housing_mass", positive=True),
+        housing_com=ac.number("housing_com", min=0.0),
+        rod_mass=ac.number("rod_mass", positive=True),
+        rod_com=ac.number("rod_com", min=0.0),
+        rated_force=ac.number("rated_force", positive=True),
+        max_force=ac.number("max_force", positive=True),
+        position_counts=ac.integer("position_counts", min=2),
+    )
+    if actuator.stroke >= actuator.mid_stroke_length:
+        raise ac.error("stroke", "must be shorter than mid_stroke_length "
+                       f"({actuator.stroke:g} >= {actuator.mid_stroke_length:g} m)")
+    if actuator.max_force < actuator.rated_force:
+        raise ac.error("max_force", f"must be >= rated_force ({actuator.rated_force:g} N)")
+    ac.finish()
+
+    se = doc.table("sensor")
+    sensor = SensorSpec(
+        model=se.string("model"),
+        mass=se.number("mass", min=0.0),
+        height=se.number("height", min=0.0),
+        force_resolution=se.number("force_resolution", positive=True),
+        torque_resolution=se.number("torque_resolution", positive=True),
+        force_capacity=_positive_vector(se, "force_capacity"),
+        torque_capacity=_positive_vector(se, "torque_capacity"),
+        force_noise=se.number("force_noise", min=0.0),
+        torque_noise=se.number("torque_noise", min=0.0),
+    )
+    se.finish()
+
+    ha = doc.table("handle")
+    handle = HandleSpec(mass=ha.number("mass", positive=True),
+                        com_height=ha.number("com_height", min=0.0))
+    ha.finish()
+    name = doc.string("name")
+    doc.finish()
+
+    desc = DeviceDescription(
+        name=name, base_joints=base, platform_joints=plat, home_pose=home,
+        platform_mass=mass, platform_inertia=inertia, actuator=actuator,
+        sensor=sensor, handle=handle, source=doc.source,
+    )
+    _check_geometry(desc, geo)
+    return desc
+
+
+def _positive_vector(t: Table, key: str) -> tuple[float, float, float]:
+    v = t.vector(key, 3)
+    if min(v) <= 0:
+        raise t.error(key, "capacities must be > 0")
+    return v
+
+
+def _check_geometry(desc: DeviceDescription, geo: Table) -> None:
+    """Reject geometries no device can have: coincident joints, home out of stroke, singular."""
+    from app.kinematics import StewartGeometry  # here to keep the import graph one-way
+
+    for key, pts in (("base_joints", desc.base_joints), ("platform_joints", desc.platform_joints)):
+        d = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=-1) + np.eye(6)
+        i, j = np.unravel_index(np.argmin(d), d.shape)
+        if d[i, j] < 1e-4:
+            raise geo.error(key, f"joints of legs {i + 1} and {j + 1} coincide")
+    geometry = StewartGeometry(desc.base_joints, desc.platform_joints,
+                               desc.actuator.min_length, desc.actuator.max_length, desc.home_pose)
+    lengths = geometry.leg_lengths(desc.home_pose)
+    lo, hi = desc.actuator.min_length, desc.actuator.max_length
+    for i, length in enumerate(lengths):
+        if not lo <= length <= hi:
+            raise geo.error("home_pose", f"leg {i + 1} would be {length * 1000:.1f} mm long at home, "
+                            f"outside the stroke {lo * 1000:.1f}..{hi * 1000:.1f} mm")
+    cond = np.linalg.cond(geometry.jacobian(desc.home_pose))
+    if not np.isfinite(cond) or cond > 1e6:
+        raise geo.error("platform_joints", f"the device is singular at home (Jacobian condition "
+                        f"number {cond:.3g}); check the joint coordinates and leg pairing")

@@ -1,0 +1,1 @@
+"""Serial protocols (MightyZap, Robotous RFT) and their emulators. Never imports app/."""
