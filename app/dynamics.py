@@ -1,0 +1,115 @@
+"""Nominal rigid-body dynamics of the platform in Euler coordinates (thesis eq. 4-5).
+
+    F = M_o(X) Xddot + V_o(X, Xdot) + G_o(X)
+
+F is the generalized force conjugate to X = [p; roll, pitch, yaw] (F = J.T tau,
+`app.kinematics`). The platform is one rigid body of mass m with principal
+inertia I_b about its centre of mass; by default the COM is the platform
+centre P (the thesis's model). `com_offset` [m, platform frame] moves it, e.g.
+to fold a handle and sensor into the model: then the translational and
+rotational parts couple.
+
+The legs are not in the nominal model: their weight and inertia are the
+uncertainty the observers absorb (spec Section 1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation
+
+GRAVITY = 9.81  # [m/s^2]
+
+
+def _skew(v) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+@dataclass(frozen=True)
+class NominalDynamics:
+    """Nominal model of the platform.
+
+    mass: [kg]; inertia: (3,) principal inertia about the COM, platform axes [kg m^2];
+    com_offset: (3,) COM in the platform frame [m]; gravity: [m/s^2] along -z.
+    """
+
+    mass: float
+    inertia: tuple[float, float, float]
+    com_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gravity: float = GRAVITY
+
+    @staticmethod
+    def from_description(desc, include_handle: bool = False) -> NominalDynamics:
+        """The thesis's model (platform alone), or with sensor and handle as a COM offset."""
+        m, inertia = desc.platform_mass, tuple(desc.platform_inertia)
+        if not include_handle:
+            return NominalDynamics(m, inertia)
+        parts = [(m, 0.0), (desc.sensor.mass, desc.sensor.height / 2),
+                 (desc.handle.mass, desc.sensor.height + desc.handle.com_height)]
+        total = sum(pm for pm, _ in parts)
+        zc = sum(pm * z for pm, z in parts) / total
+        # Point masses on the axis about the new COM (parallel axis theorem for x, y).
+        extra = sum(pm * (z - zc) ** 2 for pm, z in parts)
+        return NominalDynamics(total, (inertia[0] + extra, inertia[1] + extra, inertia[2]),
+                               (0.0, 0.0, zc))
+
+    def terms(self, pose, vel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """M_o (6, 6), V_o (6,) = the Coriolis/centrifugal force vector, G_o (6,)."""
+        if self.com_offset == (0.0, 0.0, 0.0):
+            return self._terms_centred(pose, vel)
+        return self._terms_offset(np.asarray(pose, float), np.asarray(vel, float))
+
+    def _terms_centred(self, pose, vel):
+        # Body-frame form: omega_b = E_b rpy_dot with E_b = R.T E, which depends on
+        # roll and pitch only; plain floats beat numpy at this size.
+        phi, th = float(pose[3]), float(pose[4])
+        dphi, dth, dpsi = float(vel[3]), float(vel[4]), float(vel[5])
+        cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th)
+        Eb = ((1.0, 0.0, -st), (0.0, cf, sf * ct), (0.0, -sf, cf * ct))
+        Ix, Iy, Iz = self.inertia
+        w = (dphi - st * dpsi, cf * dth + sf * ct * dpsi, -sf * dth + cf * ct * dpsi)
+        a = (-ct * dth * dpsi,
+             -sf * dphi * dth + (cf * ct * dphi - sf * st * dth) * dpsi,
+             -cf * dphi * dth + (-sf * ct * dphi - cf * st * dth) * dpsi)
+        Iw = (Ix * w[0], Iy * w[1], Iz * w[2])
+        h = (Ix * a[0] + w[1] * Iw[2] - w[2] * Iw[1],
+             Iy * a[1] + w[2] * Iw[0] - w[0] * Iw[2],
+             Iz * a[2] + w[0] * Iw[1] - w[1] * Iw[0])
+        m = self.mass
+        Ib = (Ix, Iy, Iz)
+        r = [[sum(Eb[k][i] * Ib[k] * Eb[k][j] for k in range(3)) for j in range(3)]
+             for i in range(3)]
+        M = np.array([[m, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, m, 0.0, 0.0, 0.0, 0.0],
+                      [0.0, 0.0, m, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, *r[0]],
+                      [0.0, 0.0, 0.0, *r[1]], [0.0, 0.0, 0.0, *r[2]]])
+        V = np.array([0.0, 0.0, 0.0,
+                      Eb[0][0] * h[0] + Eb[1][0] * h[1] + Eb[2][0] * h[2],
+                      Eb[0][1] * h[0] + Eb[1][1] * h[1] + Eb[2][1] * h[2],
+                      Eb[0][2] * h[0] + Eb[1][2] * h[1] + Eb[2][2] * h[2]])
+        G = np.array([0.0, 0.0, m * self.gravity, 0.0, 0.0, 0.0])
+        return M, V, G
+
+    def _terms_offset(self, pose, vel):
+        rpy, rpy_dot = pose[3:6], vel[3:6]
+        R = rotation(rpy)
+        E = euler_rate_matrix(rpy)
+        Ed = euler_rate_matrix_dot(rpy, rpy_dot)
+        omega = E @ rpy_dot
+        Iw = R @ np.diag(self.inertia) @ R.T
+        rc = R @ np.asarray(self.com_offset)
+        # COM velocity v_c = pdot + omega x rc = J_v Xdot, J_v = [I, -[rc]x E].
+        Jv = np.hstack([np.eye(3), -_skew(rc) @ E])
+        rc_dot = np.cross(omega, rc)
+        Jv_dot = np.hstack([np.zeros((3, 3)), -_skew(rc_dot) @ E - _skew(rc) @ Ed])
+        Jw = np.hstack([np.zeros((3, 3)), E])
+        Jw_dot = np.hstack([np.zeros((3, 3)), Ed])
+        vel = np.asarray(vel, float)
+        M = self.mass * Jv.T @ Jv + Jw.T @ Iw @ Jw
+        V = self.mass * Jv.T @ (Jv_dot @ vel) + Jw.T @ (Iw @ (Jw_dot @ vel)
+                                                       + np.cross(omega, Iw @ omega))
+        G = Jv.T @ np.array([0.0, 0.0, self.mass * self.gravity])
+        return M, V, G
