@@ -69,7 +69,6 @@ class NominalDynamics:
         phi, th = float(pose[3]), float(pose[4])
         dphi, dth, dpsi = float(vel[3]), float(vel[4]), float(vel[5])
         cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th)
-        Eb = ((1.0, 0.0, -st), (0.0, cf, sf * ct), (0.0, -sf, cf * ct))
         Ix, Iy, Iz = self.inertia
         w = (dphi - st * dpsi, cf * dth + sf * ct * dpsi, -sf * dth + cf * ct * dpsi)
         a = (-ct * dth * dpsi,
@@ -80,16 +79,16 @@ class NominalDynamics:
              Iy * a[1] + w[2] * Iw[0] - w[0] * Iw[2],
              Iz * a[2] + w[0] * Iw[1] - w[1] * Iw[0])
         m = self.mass
-        Ib = (Ix, Iy, Iz)
-        r = [[sum(Eb[k][i] * Ib[k] * Eb[k][j] for k in range(3)) for j in range(3)]
-             for i in range(3)]
+        # E_b.T diag(I_b) E_b and E_b.T h, written out (E_b has three zeros).
+        m02 = -st * Ix
+        m11 = cf * cf * Iy + sf * sf * Iz
+        m12 = sf * cf * ct * (Iy - Iz)
+        m22 = st * st * Ix + ct * ct * (sf * sf * Iy + cf * cf * Iz)
         M = np.array([[m, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, m, 0.0, 0.0, 0.0, 0.0],
-                      [0.0, 0.0, m, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, *r[0]],
-                      [0.0, 0.0, 0.0, *r[1]], [0.0, 0.0, 0.0, *r[2]]])
-        V = np.array([0.0, 0.0, 0.0,
-                      Eb[0][0] * h[0] + Eb[1][0] * h[1] + Eb[2][0] * h[2],
-                      Eb[0][1] * h[0] + Eb[1][1] * h[1] + Eb[2][1] * h[2],
-                      Eb[0][2] * h[0] + Eb[1][2] * h[1] + Eb[2][2] * h[2]])
+                      [0.0, 0.0, m, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, Ix, 0.0, m02],
+                      [0.0, 0.0, 0.0, 0.0, m11, m12], [0.0, 0.0, 0.0, m02, m12, m22]])
+        V = np.array([0.0, 0.0, 0.0, h[0], cf * h[1] - sf * h[2],
+                      -st * h[0] + ct * (sf * h[1] + cf * h[2])])
         G = np.array([0.0, 0.0, m * self.gravity, 0.0, 0.0, 0.0])
         return M, V, G
 
