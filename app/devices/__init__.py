@@ -1,0 +1,1 @@
+"""Backends of `app.device.HapticDevice`: simulated (MuJoCo), ideal (test mock), hardware."""

@@ -1,0 +1,53 @@
+"""The MuJoCo-simulated device as a `HapticDevice` backend."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.device import HapticDevice, WrenchReading
+from app.device_file import DeviceDescription
+from sim.mujoco_device import MujocoDevice
+
+
+class SimulatedDevice(HapticDevice):
+    """`HapticDevice` on `sim.mujoco_device.MujocoDevice` (1 ms physics step).
+
+    seed: seeds the sensor noise; leg_noise_counts: encoder noise std [counts];
+    ft_noise: F/T noise on or off.
+    """
+
+    def __init__(self, desc: DeviceDescription | None = None, seed: int = 0,
+                 leg_noise_counts: float = 0.0, ft_noise: bool = True) -> None:
+        self.desc = desc or DeviceDescription.default()
+        self.plant = MujocoDevice(self.desc, seed=seed, leg_noise_counts=leg_noise_counts,
+                                  ft_noise=ft_noise)
+        self.period = self.plant.period
+
+    @property
+    def time(self) -> float:
+        return self.plant.time
+
+    def reset(self, pose: np.ndarray | None = None) -> None:
+        self.plant.reset(pose)
+
+    def read_leg_lengths(self) -> np.ndarray:
+        return self.plant.read_leg_lengths()
+
+    def read_wrench(self) -> WrenchReading:
+        wrench, overload = self.plant.read_wrench()
+        return WrenchReading(wrench, overload)
+
+    def command_leg_forces(self, tau: np.ndarray) -> None:
+        self.plant.set_leg_forces(tau)
+
+    def step(self) -> None:
+        self.plant.step()
+
+    def forces_off(self) -> None:
+        self.plant.set_leg_forces(np.zeros(6))
+
+    def apply_handle_wrench(self, wrench_world: np.ndarray) -> None:
+        self.plant.apply_handle_wrench(wrench_world)
+
+    def true_pose(self) -> np.ndarray:
+        return self.plant.pose()
