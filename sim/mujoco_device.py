@@ -68,6 +68,7 @@ class MujocoDevice:
         self._ft = (m.sensor("ft_force").adr[0], m.sensor("ft_torque").adr[0])
         self._max_force = float(desc.actuator.max_force)
         _, self.home_lengths = home_leg_directions(desc)
+        self._slide_list, self._home_list = self._slide_q.tolist(), self.home_lengths.tolist()
         self._leg_rot = [self._body_rot(f"housing{i}") for i in range(6)]
         self.seed = seed
         self._noise = (leg_noise_counts, ft_noise, ft_bias)
@@ -151,14 +152,15 @@ class MujocoDevice:
 
     # -- device API ---------------------------------------------------------------
     def read_leg_lengths(self) -> np.ndarray:
-        return self.encoder.measure(self.leg_lengths())
+        q = self.data.qpos.tolist()
+        return self.encoder.measure([q[i] + h for i, h in zip(self._slide_list, self._home_list)])
 
     def read_wrench(self) -> tuple[np.ndarray, tuple[bool, ...]]:
         return self.ft_sensor.measure(self.handle_wrench_true())
 
     def set_leg_forces(self, tau) -> None:
-        """Leg forces [N] (+ extends), clipped to the actuator's max force."""
-        np.clip(tau, -self._max_force, self._max_force, out=self.data.ctrl)
+        """Leg forces [N] (+ extends); MuJoCo clips them to the actuator's max force (ctrlrange)."""
+        self.data.ctrl[:] = tau
 
     def apply_handle_wrench(self, wrench_world) -> None:
         """External wrench on the handle at its COM, base frame (the operator's hand)."""

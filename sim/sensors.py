@@ -30,13 +30,13 @@ class LegEncoder:
         self.rng = self.rng or np.random.default_rng(0)
         self._noise = _NoiseBlock(self.rng, np.full(6, self.noise_counts))
 
-    def to_counts(self, lengths: np.ndarray) -> list[int]:
-        raw = (np.asarray(lengths) - self.min_length) / self.step
+    def to_counts(self, lengths) -> list[int]:
+        lo, step, top = self.min_length, self.step, self.counts - 1
+        # Plain Python: numpy's per-call overhead dominates on six values.
+        raw = [(length - lo) / step for length in lengths]
         if self.noise_counts > 0:
-            raw += self._noise.next()
-        top = self.counts - 1
-        # Plain Python: np.clip + np.rint on six values cost three times as much.
-        return [min(max(round(r), 0), top) for r in raw.tolist()]
+            raw = [r + n for r, n in zip(raw, self._noise.next().tolist())]
+        return [min(max(round(r), 0), top) for r in raw]
 
     def measure(self, lengths: np.ndarray) -> np.ndarray:
         """Leg lengths as the actuators report them [m]."""

@@ -1,0 +1,26 @@
+"""Shared fixtures. MuJoCo warnings fail a test: `MujocoDevice.step` raises on any."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from app.device_file import DeviceDescription
+from app.kinematics import StewartGeometry
+
+
+@pytest.fixture(scope="session")
+def desc() -> DeviceDescription:
+    return DeviceDescription.default()
+
+
+@pytest.fixture(scope="session")
+def geometry(desc) -> StewartGeometry:
+    return StewartGeometry.from_description(desc)
+
+
+def thesis_trajectory(t: float) -> np.ndarray:
+    """X_d(t) of eq. 38."""
+    s = np.sin(0.2 * np.pi * t)
+    return np.array([0.02 * s, 0.02 * np.cos(0.2 * np.pi * t), 0.26 + 0.02 * s,
+                     np.pi / 36 * s, np.pi / 60 * s, np.pi / 45 * s])
