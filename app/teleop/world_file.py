@@ -1,0 +1,116 @@
+"""World files (TOML) -> `sim.world.WorldSpec`, with errors that name file, key and reason.
+
+Format: `sim/worlds/README.md`. Shipped worlds live in `sim/worlds/*.toml` and
+are loaded by name (`load_world("thesis-course")`); anything else is a path.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from app.config import Table, load_toml
+from app.errors import InputError
+from sim.errors import SimInputError
+from sim.robot import RobotConfig
+from sim.world import Box, Cylinder, Obstacle, Wall, WorldSpec, validate_world
+
+OBSTACLE_TYPES = ("cylinder", "box", "wall")
+
+
+def shipped_worlds() -> list[str]:
+    """Names of the worlds shipped in `sim/worlds/`, sorted."""
+    folder = resources.files("sim") / "worlds"
+    return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def world_path(name_or_path: str | Path) -> Path:
+    """The file of a shipped world name, or `name_or_path` itself when it is a path."""
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix == ".toml" or path.exists() or "/" in text or "\\" in text:
+        return path
+    if text not in shipped_worlds():
+        raise InputError(f"{text}: no such world file or shipped world "
+                         f"(shipped: {', '.join(shipped_worlds())})")
+    ref = resources.files("sim") / "worlds" / f"{text}.toml"
+    with resources.as_file(ref) as p:
+        return Path(p)
+
+
+def load_world(name_or_path: str | Path, robot: RobotConfig | None = None) -> WorldSpec:
+    """Read and validate a world: a shipped name (`thesis-course`) or a TOML path.
+
+    robot: the robot the world must fit (start clearance); the Burger by default.
+    Raises `InputError` naming the file, key and reason.
+    """
+    path = world_path(name_or_path)
+    table = load_toml(path)
+    spec = parse_world(table, source=table.source)
+    try:
+        validate_world(spec, (robot or RobotConfig()).radius_m)
+    except SimInputError as exc:
+        raise InputError(str(exc)) from None
+    return spec
+
+
+def parse_world(t: Table, source: str) -> WorldSpec:
+    """The world described by a parsed TOML table (types and signs checked, geometry not)."""
+    name = t.string("name")
+    size = _pair(t, "size", positive=True)
+
+    start = t.table("start")
+    pose = start.vector("pose", 3)
+    start.finish()
+
+    goal = t.table("goal")
+    goal_position = _pair(goal, "position")
+    goal_radius = goal.number("radius", positive=True)
+    goal.finish()
+
+    waypoints: tuple[tuple[float, float], ...] = ()
+    if "route" in t:
+        route = t.table("route")
+        raw = route.raw("waypoints")
+        if not isinstance(raw, list):
+            raise route.error("waypoints", "expected a list of [x, y] points")
+        points = []
+        for i, p in enumerate(raw):
+            if not isinstance(p, list) or len(p) != 2:
+                raise route.error(f"waypoints[{i}]", f"expected [x, y], got {p!r}")
+            points.append(tuple(route.check_number(f"waypoints[{i}][{j}]", v)
+                                for j, v in enumerate(p)))
+        route.finish()
+        waypoints = tuple(points)
+
+    obstacles = tuple(_obstacle(ob) for ob in t.tables("obstacle"))
+    t.finish()
+    return WorldSpec(name=name, size=size, start_pose=(pose[0], pose[1], pose[2]),
+                     goal_position=goal_position, goal_radius=goal_radius,
+                     obstacles=obstacles, waypoints=waypoints, source=source)
+
+
+def _pair(t: Table, key: str, positive: bool = False) -> tuple[float, float]:
+    x, y = t.vector(key, 2)
+    if positive:
+        for i, v in enumerate((x, y)):
+            if v <= 0:
+                raise t.error(f"{key}[{i}]", f"must be > 0, got {v:g}")
+    return (x, y)
+
+
+def _obstacle(ob: Table) -> Obstacle:
+    kind = ob.string("type", choices=OBSTACLE_TYPES)
+    if kind == "cylinder":
+        result: Obstacle = Cylinder(center=_pair(ob, "center"),
+                                    radius=ob.number("radius", positive=True))
+    elif kind == "box":
+        result = Box(center=_pair(ob, "center"), size=_pair(ob, "size", positive=True),
+                     yaw=ob.number("yaw", 0.0))
+    else:
+        start, end = _pair(ob, "start"), _pair(ob, "end")
+        if start == end:
+            raise ob.error("end", "must differ from start (zero-length wall)")
+        result = Wall(start=start, end=end, thickness=ob.number("thickness", positive=True))
+    ob.finish()
+    return result
