@@ -1,0 +1,151 @@
+"""Closed-loop tracking runs: a controller driving a device along a reference.
+
+`run_tracking` is the loop the reproduction (Tables 2, 4) and the haptic loop
+share: each period it reads the leg lengths, gets the pose by forward
+kinematics (warm-started from the last tick), asks the controller for leg
+forces, passes them through the actuator faults, adds the disturbance f_d
+(as the leg forces J^-T (-f_d) that exert it) and steps the device.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.control.faults import NO_FAULTS, Disturbance, FaultSet
+
+AXES = ("x", "y", "z", "roll", "pitch", "yaw")
+
+_W = 0.2 * math.pi
+_AMP = np.array([0.02, 0.02, 0.02, math.pi / 36, math.pi / 60, math.pi / 45])
+
+
+def eq38(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Reference (eq. 38): X_d, dX_d/dt, d2X_d/dt2 (6,) at time t [s].
+
+    X_d = [0.02 sin(wt), 0.02 cos(wt), 0.26 + 0.02 sin(wt), (pi/36, pi/60, pi/45) sin(wt)],
+    w = 0.2 pi rad/s.
+    """
+    sn, cs = math.sin(_W * t), math.cos(_W * t)
+    x = _AMP * sn
+    v = _AMP * (_W * cs)
+    a = _AMP * (-_W * _W * sn)
+    x[1], v[1], a[1] = 0.02 * cs, -0.02 * _W * sn, -0.02 * _W * _W * cs
+    x[2] += 0.26
+    return x, v, a
+
+
+@dataclass(frozen=True)
+class TrackingResult:
+    """Time series of a run, sampled every control period (n samples).
+
+    t (n,) [s]; x_d (n, 6) reference; x_measured (n, 6) pose by FK of the measured
+    legs; x_true (n, 6) the plant's true pose (= x_measured without a simulator);
+    v_true (n, 6) true Euler-coordinate velocity (NaN without a simulator);
+    tau_command (n, 6) controller leg forces [N]; tau_applied (n, 6) after faults
+    and f_d [N]; s, x2_hat, x3_hat (n, 6); accel_command (n, 6) the observer
+    input u = M_o^-1 (F - V_o - G_o); saturated (n,) any leg clipped.
+    """
+
+    controller: str
+    t: np.ndarray
+    x_d: np.ndarray
+    x_measured: np.ndarray
+    x_true: np.ndarray
+    v_true: np.ndarray
+    tau_command: np.ndarray
+    tau_applied: np.ndarray
+    s: np.ndarray
+    x2_hat: np.ndarray
+    x3_hat: np.ndarray
+    accel_command: np.ndarray
+    saturated: np.ndarray
+
+    @property
+    def error(self) -> np.ndarray:
+        """e = X_d - X_true (n, 6)."""
+        return self.x_d - self.x_true
+
+    def mae(self, t0: float = -math.inf, t1: float = math.inf) -> dict[str, float]:
+        """Mean absolute error (eq. 40) per axis over t0 <= t < t1."""
+        m = (self.t >= t0) & (self.t < t1)
+        return dict(zip(AXES, np.abs(self.error[m]).mean(axis=0).tolist()))
+
+    def peak_error(self, t0: float = -math.inf, t1: float = math.inf) -> dict[str, float]:
+        m = (self.t >= t0) & (self.t < t1)
+        return dict(zip(AXES, np.abs(self.error[m]).max(axis=0).tolist()))
+
+    def true_lumped_disturbance(self) -> np.ndarray:
+        """x3 of eq. 10 (n, 6): true acceleration minus the observer input u.
+
+        The true acceleration is the forward difference of the true velocity; the
+        last sample repeats the one before.
+        """
+        dt = np.diff(self.t)[:, None]
+        acc = np.diff(self.v_true, axis=0) / dt
+        acc = np.vstack([acc, acc[-1:]])
+        return acc - self.accel_command
+
+
+def run_tracking(device, controller, geometry, duration: float,
+                 faults: FaultSet = NO_FAULTS, disturbance: Disturbance | None = None,
+                 reference: Callable[[float], tuple] = eq38, start_pose=None,
+                 progress: Callable[[float], None] | None = None,
+                 progress_every: float = 1.0) -> TrackingResult:
+    """Drive `device` with `controller` along `reference` for `duration` [s].
+
+    device: a `HapticDevice` (reset here to rest at `start_pose`, default home);
+    controller: `step(dt, pose, X_d, Xd_dot, Xd_ddot, J) -> ControlOutput`;
+    geometry: `StewartGeometry` for FK and the Jacobian; faults, disturbance: what
+    the actuators and the environment add; progress(t) is called every
+    `progress_every` seconds of simulated time.
+    """
+    disturbance = disturbance or Disturbance(enabled=False)
+    dt = device.period
+    n = int(round(duration / dt))
+    device.reset(start_pose)
+    pose = geometry.forward(device.read_leg_lengths(),
+                            guess=geometry.home if start_pose is None else start_pose)
+    controller.reset(pose)
+    true_pose = getattr(device, "true_pose", None)
+    plant = getattr(device, "plant", None)
+    true_velocity = getattr(plant, "velocity", None)
+    rec = {k: np.empty((n, 6)) for k in ("x_d", "x_m", "x_t", "v_t", "tau_c", "tau_a", "s",
+                                         "x2", "x3", "u")}
+    sat = np.zeros(n, dtype=bool)
+    t_axis = np.arange(n) * dt
+    next_report = 0.0
+    has_faults = bool(faults.legs)
+    for k in range(n):
+        t = k * dt
+        if progress is not None and t >= next_report:
+            progress(t)
+            next_report += progress_every
+        pose = geometry.forward(device.read_leg_lengths(), guess=pose, tol=1e-10)
+        _, J = geometry.lengths_and_jacobian(pose)
+        xd, vd, ad = reference(t)
+        out = controller.step(dt, pose, xd, vd, ad, J)
+        tau = faults.apply(t, out.tau) if has_faults else out.tau
+        if disturbance.enabled:
+            tau = tau + np.linalg.solve(J.T, -disturbance.generalized(t))
+        rec["x_d"][k] = xd
+        rec["x_m"][k] = pose
+        rec["x_t"][k] = true_pose() if true_pose else pose
+        rec["v_t"][k] = true_velocity() if true_velocity else math.nan
+        rec["tau_c"][k] = out.tau
+        rec["tau_a"][k] = tau
+        rec["s"][k] = out.s
+        rec["x2"][k] = out.x2_hat
+        rec["x3"][k] = out.x3_hat
+        rec["u"][k] = controller.acceleration_command
+        sat[k] = out.any_saturated
+        device.command_leg_forces(tau)
+        device.step()
+    if progress is not None:
+        progress(duration)
+    return TrackingResult(controller.display_name, t_axis, rec["x_d"], rec["x_m"], rec["x_t"],
+                          rec["v_t"], rec["tau_c"], rec["tau_a"], rec["s"], rec["x2"],
+                          rec["x3"], rec["u"], sat)
