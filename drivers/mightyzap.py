@@ -67,7 +67,7 @@ class MightyZapBus:
         if retries < 0:
             raise DriverInputError(f"retries {retries} must be >= 0")
         _check_mode(feedback_mode)
-        self.port = port if isinstance(port, SerialPort) else SerialPort(port, baud, timeout_s)
+        self.port = SerialPort(port, baud, timeout_s) if isinstance(port, str) else port
         self.timeout_s = timeout_s
         self.retries = retries
         self.default_feedback_mode = feedback_mode

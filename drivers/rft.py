@@ -52,7 +52,7 @@ class RftSensor:
                 f"RFT dividers must be > 0, got DF {force_divider}, DT {torque_divider}")
         if retries < 0:
             raise DriverInputError(f"retries {retries} must be >= 0")
-        self.port = port if isinstance(port, SerialPort) else SerialPort(port, baud, timeout_s)
+        self.port = SerialPort(port, baud, timeout_s) if isinstance(port, str) else port
         self.timeout_s = timeout_s
         self.retries = retries
         self.force_divider = float(force_divider)

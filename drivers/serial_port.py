@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import contextlib
 import os
+import termios
 import time
 
 import serial
 
 from drivers.errors import DriverInputError, DriverPortError
+
+# pyserial raises TypeError from in_waiting and termios.error from a flush when the fd is gone.
+_PORT_ERRORS = (serial.SerialException, OSError, TypeError, termios.error)
 
 
 class SerialPort:
@@ -37,14 +41,14 @@ class SerialPort:
                 timeout=timeout_s, write_timeout=max(1.0, timeout_s), exclusive=True)
         except ValueError as exc:
             raise DriverInputError(f"serial port {path}: {exc}") from None
-        except (serial.SerialException, OSError) as exc:
+        except _PORT_ERRORS as exc:
             raise DriverInputError(f"serial port {path}: cannot open ({_reason(exc)})") from None
 
     def write(self, data: bytes) -> None:
         try:
             self._serial.write(data)
             self._serial.flush()
-        except (serial.SerialException, OSError) as exc:
+        except _PORT_ERRORS as exc:
             raise self._failed("write", exc) from None
 
     def read_available(self) -> bytes:
@@ -53,8 +57,7 @@ class SerialPort:
         try:
             n = self._serial.in_waiting
             return self._serial.read(n) if n else b""
-        except (serial.SerialException, OSError, TypeError) as exc:
-            # pyserial raises TypeError from in_waiting when the fd is gone.
+        except _PORT_ERRORS as exc:
             raise self._failed("read", exc) from None
 
     def read_until_deadline(self, n: int, deadline: float) -> bytes:
@@ -66,14 +69,14 @@ class SerialPort:
         try:
             self._serial.timeout = remaining
             return self._serial.read(n)
-        except (serial.SerialException, OSError, TypeError) as exc:
+        except _PORT_ERRORS as exc:
             raise self._failed("read", exc) from None
 
     def discard_input(self) -> None:
         """Drop stale bytes (a late reply to an earlier, timed-out request)."""
         try:
             self._serial.reset_input_buffer()
-        except (serial.SerialException, OSError, TypeError) as exc:
+        except _PORT_ERRORS as exc:
             raise self._failed("flush", exc) from None
 
     @property
@@ -81,7 +84,7 @@ class SerialPort:
         return self._serial.is_open
 
     def close(self) -> None:
-        with contextlib.suppress(serial.SerialException, OSError):  # a vanished port
+        with contextlib.suppress(*_PORT_ERRORS):  # a vanished port
             self._serial.close()
 
     def _failed(self, what: str, exc: BaseException) -> DriverPortError:
