@@ -1,0 +1,75 @@
+"""Time on the wire of one control cycle, from baud rates and packet sizes.
+
+A cycle on the actuator bus (RS-485, half duplex, so requests and replies
+add up): one symmetric store of the six goal positions (optionally a second
+of the six goal currents), then one Load per actuator for its present
+position (optionally its present current too). The F/T sensor streams on its
+own UART, so its 19-byte frame overlaps the bus traffic: the cycle lasts
+the longer of the two. Each byte is 10 bits (8N1). `turnaround_s` is added
+per request/reply exchange for the actuator's return delay and the USB
+adapter's latency (undocumented for the 12Lf since firmware 2.0; 1 ms
+covers an FTDI adapter with `low_latency`); it is a parameter, so the
+hardware backend can measure and pass the real value.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from drivers import ir_protocol as ir
+from drivers import rft_protocol as rp
+
+BITS_PER_BYTE = 10  # start + 8 data + stop
+DEFAULT_TURNAROUND_S = 0.001
+
+
+@dataclass(frozen=True)
+class CycleSpec:
+    """What one control cycle sends and reads."""
+
+    n_actuators: int = 6
+    read_current: bool = False        # a second Load per actuator (present current)
+    write_goal_current: bool = False  # a second symmetric store (goal currents)
+    turnaround_s: float = DEFAULT_TURNAROUND_S
+
+
+@dataclass(frozen=True)
+class CycleTiming:
+    """Bytes and seconds of one cycle."""
+
+    bus_bytes: int       # actuator bus, both directions
+    exchanges: int       # request/reply pairs on the bus
+    bus_s: float         # bytes' time + turnarounds [s]
+    sensor_bytes: int    # one F/T frame
+    sensor_s: float      # [s]
+
+    @property
+    def cycle_s(self) -> float:
+        """The cycle's duration [s]: the bus and the sensor UART run in parallel."""
+        return max(self.bus_s, self.sensor_s)
+
+    @property
+    def max_rate_hz(self) -> float:
+        return 1.0 / self.cycle_s
+
+
+def symmetric_store_bytes(n_actuators: int, data_bytes: int = 2) -> int:
+    """Length of a symmetric store of `data_bytes` per actuator (7 + 2 + n·(1 + L))."""
+    return 7 + 2 + n_actuators * (1 + data_bytes)
+
+
+def load_exchange_bytes(data_bytes: int = 2) -> int:
+    """A Load request (9 bytes) and its reply (7 + data)."""
+    return 9 + ir.feedback_length(data_bytes)
+
+
+def cycle_timing(bus_baud: int, sensor_baud: int = 115200,
+                 spec: CycleSpec = CycleSpec()) -> CycleTiming:
+    """Bytes and time of one control cycle at these baud rates [bps]."""
+    n = spec.n_actuators
+    writes = symmetric_store_bytes(n) * (2 if spec.write_goal_current else 1)
+    loads = n * (2 if spec.read_current else 1)
+    bus_bytes = writes + loads * load_exchange_bytes(2)
+    bus_s = bus_bytes * BITS_PER_BYTE / bus_baud + loads * spec.turnaround_s
+    sensor_s = rp.RESPONSE_LENGTH * BITS_PER_BYTE / sensor_baud
+    return CycleTiming(bus_bytes, loads, bus_s, rp.RESPONSE_LENGTH, sensor_s)
