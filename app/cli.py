@@ -18,6 +18,7 @@ from sim.errors import SimInputError
 # Modules that add subcommands, in the order `--help` lists them.
 COMMAND_MODULES = [
     "app.device_cli",
+    "app.control.reproduce_cli",
 ]
 
 INPUT_ERRORS = (InputError, SimInputError, DriverInputError)

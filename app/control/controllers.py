@@ -33,7 +33,7 @@ import numpy as np
 
 from app.control.gains import Gains
 from app.control.observers import ESO1, ESO2
-from app.control.reaching_laws import dprl_term, nrl_term, qprl_term
+from app.control.reaching_laws import dprl_terms, nrl_terms, qprl_terms
 from app.control.surface import SurfaceConstants
 from app.errors import HapticTeleopError, InputError
 
@@ -127,9 +127,9 @@ class SlidingModeController:
             raise ValueError(f"unknown observer {observer!r}; expected eso1, eso2 or difference")
         if hasattr(self.observer, "_discretize"):
             self.observer._discretize(self.period)  # noqa: SLF001 - fail early on a bad period
-        laws = {"nrl": (nrl_term, (g.k1, g.k2, g.epsilon, g.c, g.eta, g.r)),
-                "qprl": (qprl_term, (g.k1, g.k2, g.w1)),
-                "dprl": (dprl_term, (g.k1, g.k2, g.w1, g.w2))}
+        laws = {"nrl": (nrl_terms, (g.k1, g.k2, g.epsilon, g.c, g.eta, g.r)),
+                "qprl": (qprl_terms, (g.k1, g.k2, g.w1)),
+                "dprl": (dprl_terms, (g.k1, g.k2, g.w1, g.w2))}
         if law not in laws:
             raise ValueError(f"unknown reaching law {law!r}; expected one of {', '.join(laws)}")
         self.observer_kind, self.law = observer, law
@@ -158,31 +158,34 @@ class SlidingModeController:
         x2h, x3h = self.observer.step(dt, pose_measured, self._u)
         M, V, G = self.dynamics.terms(pose_measured, x2h)
         k = self._k
-        lam1, lam2, lh, pq, lh1, pq2, c_eq, c_e = (k.lam1, k.lam2, k.lh, k.pq, k.lh1, k.pq2,
-                                                   k.c_eq, k.c_e)
-        law, args = self._law, self._law_args
-        s_list, v_list = [], []
-        for e, ed, xdd, d in zip((X_d - pose_measured).tolist(), (Xd_dot - x2h).tolist(),
-                                 np.asarray(Xd_ddot).tolist(), x3h.tolist()):
+        lam1, lam2, lh, pq, lh1, pq2, c_eq, c_eq_e = (k.lam1, k.lam2, k.lh, k.pq, k.lh1, k.pq2,
+                                                   k.c_eq, k.c_eq_e)
+        s_list, base = [], []
+        # Plain floats: six axes of scalar math cost less than numpy's per-call overhead.
+        for xd, x, vd, v, ad, d in zip(X_d.tolist(), pose_measured.tolist(), Xd_dot.tolist(),
+                                       x2h.tolist(), Xd_ddot.tolist(), x3h.tolist()):
+            e, ed = xd - x, vd - v
             ae, aed = abs(e), abs(ed)
-            pe = ae ** lh
-            s = e + lam1 * (pe if e >= 0.0 else -pe) + lam2 * (aed ** pq if ed >= 0.0
-                                                              else -(aed ** pq))
-            q = aed ** pq2
-            a_eq = xdd + c_eq * (q if ed >= 0.0 else -q) * (1.0 + c_e * ae ** lh1)
-            s_list.append(s)
-            v_list.append(a_eq - d + law(s, *args))
-        v = np.array(v_list)
+            pe, pd, q = ae ** lh, aed ** pq, aed ** pq2
+            if e < 0.0:
+                pe = -pe
+            if ed < 0.0:
+                pd, q = -pd, -q
+            s_list.append(e + lam1 * pe + lam2 * pd)
+            base.append(ad + q * (c_eq + c_eq_e * ae ** lh1) - d)  # a_eq - x3_hat
+        reach = self._law(s_list, *self._law_args)
+        v = np.array([b + r for b, r in zip(base, reach)])
         F = M @ v + V + G
         tau = _solve1(J.T, F)
         saturated = _NO_SATURATION
-        limit = self.leg_force_limit
-        peak = float(np.abs(tau).max())
+        tau_list = tau.tolist()
+        peak = max(map(abs, tau_list))
         if not peak < 1e300:  # NaN or inf: the check np.linalg.solve would have made
             raise ControlError("leg forces are not finite: the Jacobian is singular at pose "
                                f"{np.array2string(np.asarray(pose_measured), precision=4)}")
+        limit = self.leg_force_limit
         if limit is not None and peak > limit:
-            saturated = tuple(abs(t) > limit for t in tau.tolist())
+            saturated = tuple(abs(t) > limit for t in tau_list)
             tau = np.clip(tau, -limit, limit)
             F = J.T @ tau
             v = np.linalg.solve(M, F - V - G)

@@ -145,7 +145,7 @@ def parse_controller_table(table: Table, known_names: tuple[str, ...]) -> Contro
     preset_name = table.string("preset", "simulation", choices=tuple(PRESETS))
     overrides = table.table("overrides", {})
     changes = {}
-    for key in overrides.keys():
+    for key in list(overrides.data):
         if key not in GAIN_NAMES:
             raise overrides.error(key, f"unknown gain; known: {', '.join(GAIN_NAMES)}")
         if key in ("l", "h", "p", "q"):

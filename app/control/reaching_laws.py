@@ -80,6 +80,33 @@ def nrl_term(s: float, k1: float, k2: float, epsilon: float, c: float, eta: floa
     return k3 * math.tanh(s / eta) + k2 * math.copysign(a ** (r if a >= 1.0 else 1.0), s)
 
 
+# Batch forms over a list of s (one call per control period: Python call overhead
+# is a sizeable part of a 1 kHz step on six axes).
+def qprl_terms(s: list[float], k1: float, k2: float, m1: float) -> list[float]:
+    """`qprl_term` of each element of s."""
+    copysign = math.copysign
+    return [k1 * copysign(abs(x) ** m1, x) + k2 * x for x in s]
+
+
+def dprl_terms(s: list[float], k1: float, k2: float, w1: float, w2: float) -> list[float]:
+    """`dprl_term` of each element of s."""
+    copysign = math.copysign
+    return [copysign(k1 * abs(x) ** w1 + k2 * abs(x) ** w2, x) for x in s]
+
+
+def nrl_terms(s: list[float], k1: float, k2: float, epsilon: float, c: float, eta: float,
+              r: float) -> list[float]:
+    """`nrl_term` of each element of s."""
+    exp, tanh, copysign = math.exp, math.tanh, math.copysign
+    k1x2, one_eps, inv_eta = 2.0 * k1, 1.0 - epsilon, 1.0 / eta
+    out = []
+    for x in s:
+        a = abs(x)
+        k3 = k1x2 / (epsilon + one_eps * exp(c - c * a))
+        out.append(k3 * tanh(x * inv_eta) + k2 * (copysign(a ** r, x) if a >= 1.0 else x))
+    return out
+
+
 # -- integration of ds/dt = law(s) ---------------------------------------------------
 def integrate(rate, s0, duration: float, dt: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
     """Integrate ds/dt = rate(s) from s0 (scalar or array) by classic RK4 at a fixed step.

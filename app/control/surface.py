@@ -42,7 +42,7 @@ def equivalent_acceleration(e, e_dot, xd_ddot, g: Gains) -> np.ndarray:
 class SurfaceConstants:
     """Exponents and coefficients of (25) and a_eq, precomputed as plain floats."""
 
-    __slots__ = ("lam1", "lam2", "lh", "pq", "lh1", "pq2", "c_eq", "c_e")
+    __slots__ = ("lam1", "lam2", "lh", "pq", "lh1", "pq2", "c_eq", "c_e", "c_eq_e")
 
     def __init__(self, g: Gains) -> None:
         self.lam1, self.lam2 = float(g.lambda1), float(g.lambda2)
@@ -51,6 +51,8 @@ class SurfaceConstants:
         self.pq2 = 2.0 - g.pq        # power of e_dot in a_eq
         self.c_eq = 1.0 / (g.lambda2 * g.pq)
         self.c_e = g.lambda1 * g.lh
+        # a_eq = xdd + e_dot^(2-p/q) (c_eq + c_eq_e |e|^(l/h-1))
+        self.c_eq_e = self.c_eq * self.c_e
 
 
 def surface_terms(k: SurfaceConstants, e: float, ed: float, xdd: float) -> tuple[float, float]:

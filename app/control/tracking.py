@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.control.controllers import _solve1 as _solve
 from app.control.faults import NO_FAULTS, Disturbance, FaultSet
 
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -43,8 +44,8 @@ class TrackingResult:
     """Time series of a run, sampled every control period (n samples).
 
     t (n,) [s]; x_d (n, 6) reference; x_measured (n, 6) pose by FK of the measured
-    legs; x_true (n, 6) the plant's true pose (= x_measured without a simulator);
-    v_true (n, 6) true Euler-coordinate velocity (NaN without a simulator);
+    legs; x_true (n, 6) the plant's true pose (= x_measured without a simulator, then
+    has_truth is False);
     tau_command (n, 6) controller leg forces [N]; tau_applied (n, 6) after faults
     and f_d [N]; s, x2_hat, x3_hat (n, 6); accel_command (n, 6) the observer
     input u = M_o^-1 (F - V_o - G_o); saturated (n,) any leg clipped.
@@ -55,7 +56,7 @@ class TrackingResult:
     x_d: np.ndarray
     x_measured: np.ndarray
     x_true: np.ndarray
-    v_true: np.ndarray
+    has_truth: bool
     tau_command: np.ndarray
     tau_applied: np.ndarray
     s: np.ndarray
@@ -81,12 +82,14 @@ class TrackingResult:
     def true_lumped_disturbance(self) -> np.ndarray:
         """x3 of eq. 10 (n, 6): true acceleration minus the observer input u.
 
-        The true acceleration is the forward difference of the true velocity; the
-        last sample repeats the one before.
+        u_k acts over [t_k, t_k+1], so the true acceleration is the second difference
+        of the true pose centred on that interval, (X_k+2 - 2 X_k+1 + X_k) / dt^2
+        (the last two samples repeat the one before).
         """
-        dt = np.diff(self.t)[:, None]
-        acc = np.diff(self.v_true, axis=0) / dt
-        acc = np.vstack([acc, acc[-1:]])
+        dt = float(self.t[1] - self.t[0])
+        x = self.x_true
+        acc = (x[2:] - 2.0 * x[1:-1] + x[:-2]) / dt**2
+        acc = np.vstack([acc, acc[-1:], acc[-1:]])
         return acc - self.accel_command
 
 
@@ -111,9 +114,7 @@ def run_tracking(device, controller, geometry, duration: float,
                             guess=geometry.home if start_pose is None else start_pose)
     controller.reset(pose)
     true_pose = getattr(device, "true_pose", None)
-    plant = getattr(device, "plant", None)
-    true_velocity = getattr(plant, "velocity", None)
-    rec = {k: np.empty((n, 6)) for k in ("x_d", "x_m", "x_t", "v_t", "tau_c", "tau_a", "s",
+    rec = {k: np.empty((n, 6)) for k in ("x_d", "x_m", "x_t", "tau_c", "tau_a", "s",
                                          "x2", "x3", "u")}
     sat = np.zeros(n, dtype=bool)
     t_axis = np.arange(n) * dt
@@ -130,11 +131,10 @@ def run_tracking(device, controller, geometry, duration: float,
         out = controller.step(dt, pose, xd, vd, ad, J)
         tau = faults.apply(t, out.tau) if has_faults else out.tau
         if disturbance.enabled:
-            tau = tau + np.linalg.solve(J.T, -disturbance.generalized(t))
+            tau = tau + _solve(J.T, -disturbance.generalized(t))
         rec["x_d"][k] = xd
         rec["x_m"][k] = pose
         rec["x_t"][k] = true_pose() if true_pose else pose
-        rec["v_t"][k] = true_velocity() if true_velocity else math.nan
         rec["tau_c"][k] = out.tau
         rec["tau_a"][k] = tau
         rec["s"][k] = out.s
@@ -147,5 +147,5 @@ def run_tracking(device, controller, geometry, duration: float,
     if progress is not None:
         progress(duration)
     return TrackingResult(controller.display_name, t_axis, rec["x_d"], rec["x_m"], rec["x_t"],
-                          rec["v_t"], rec["tau_c"], rec["tau_a"], rec["s"], rec["x2"],
+                          true_pose is not None, rec["tau_c"], rec["tau_a"], rec["s"], rec["x2"],
                           rec["x3"], rec["u"], sat)

@@ -1,0 +1,49 @@
+"""`haptic-teleop reproduce NAME --out DIR`: the thesis's Figure 5 and Tables 2 and 4."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from app.errors import InputError
+
+
+def register(sub) -> None:
+    from app.control.reproduce import NAMES
+
+    p = sub.add_parser("reproduce", help="reproduce the thesis's Figure 5 (fig5) or Tables 2 "
+                       "and 4 (table2, table4) on the simulated device")
+    p.add_argument("name", choices=NAMES, help="what to reproduce")
+    p.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    p.add_argument("--start", choices=("rest", "on-trajectory"), default="rest",
+                   help="tables: start at rest at home (default, as the real device) or at "
+                   "rest on the trajectory's first pose")
+    p.add_argument("--nominal", choices=("rigid-top", "platform"), default="rigid-top",
+                   help="tables: nominal model, the platform with sensor and handle (default) "
+                   "or the thesis's platform alone")
+    p.add_argument("--duration", type=float, default=20.0, metavar="S",
+                   help="tables: simulated time [s] (default 20)")
+    p.set_defaults(func=_run)
+
+
+def _run(args) -> int:
+    from app.control import reproduce
+
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{out}: cannot create the output directory ({exc.strerror})") from None
+    if args.name == "fig5":
+        reproduce.reproduce_fig5(out)
+        return 0
+    if not args.duration > reproduce.FAULT_START:
+        raise InputError(f"--duration: must be > {reproduce.FAULT_START:g} s (the faults start "
+                         f"then), got {args.duration:g}")
+    settings = reproduce.TableSettings(duration=args.duration, start=args.start,
+                                       nominal=args.nominal)
+    print(f"{args.name}: {', '.join(reproduce.TABLES[args.name])}, {args.duration:g} s each",
+          flush=True)
+    reproduce.reproduce_table(args.name, out, settings,
+                              progress=reproduce.progress_printer(sys.stderr))
+    return 0
