@@ -19,6 +19,7 @@ from sim.errors import SimInputError
 COMMAND_MODULES = [
     "app.device_cli",
     "app.control.reproduce_cli",
+    "app.hw_cli",
 ]
 
 INPUT_ERRORS = (InputError, SimInputError, DriverInputError)

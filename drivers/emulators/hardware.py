@@ -1,0 +1,77 @@
+"""The whole emulated device: one plant, the MightyZap bus and the RFT80 on their ptys,
+and the real-time clock that steps the plant. Used by `haptic-teleop hw emulate` and the
+emulated hardware backend.
+
+    with EmulatedHardware.for_device(desc) as hw:
+        bus = MightyZapBus(hw.actuator_port); sensor = RftSensor(hw.sensor_port)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from drivers.calibration import LegCalibration
+from drivers.emulators.mightyzap_bus import MightyZapBusEmulator
+from drivers.emulators.plant import LockedPlant, Plant, PlantClock
+from drivers.emulators.rft80 import Rft80Emulator
+
+THESIS_IDS = (1, 2, 3, 4, 5, 6)
+
+
+class EmulatedHardware:
+    """Plant + bus + sensor + clock. `ids[i]` drives leg i; `truths` maps counts to length."""
+
+    def __init__(self, plant: Plant, ids: Sequence[int] = THESIS_IDS,
+                 truths: Sequence[LegCalibration] | None = None, bus_baud: int = 57600,
+                 sensor_baud: int = 115200, wire_time: bool = False,
+                 clock_period_s: float = 0.002, run_clock: bool = True) -> None:
+        self.plant = plant if isinstance(plant, LockedPlant) else LockedPlant(plant)
+        self.bus = MightyZapBusEmulator(self.plant, ids, truths, baud=bus_baud,
+                                        wire_time=wire_time)
+        self.sensor = Rft80Emulator(self.plant, baud=sensor_baud, wire_time=wire_time)
+        self.clock = PlantClock(self.plant, clock_period_s) if run_clock else None
+
+    @staticmethod
+    def for_device(desc: Any, ids: Sequence[int] = THESIS_IDS, seed: int = 0,
+                   **kwargs: Any) -> EmulatedHardware:
+        """The MuJoCo device of a device description, nominal counts maps."""
+        from drivers.emulators.mujoco_plant import MujocoPlant  # MuJoCo only when asked
+
+        act = desc.actuator
+        truths = [LegCalibration.nominal(leg, i, act.min_length, act.max_length)
+                  for leg, i in enumerate(ids)]
+        return EmulatedHardware(MujocoPlant(desc, seed=seed), ids, truths, **kwargs)
+
+    @property
+    def actuator_port(self) -> str:
+        return self.bus.path
+
+    @property
+    def sensor_port(self) -> str:
+        return self.sensor.path
+
+    @property
+    def error(self) -> BaseException | None:
+        """The first failure of a background thread, if any."""
+        clock_error = self.clock.error if self.clock else None
+        return self.bus.error or self.sensor.error or clock_error
+
+    def start(self) -> EmulatedHardware:
+        self.bus.start()
+        self.sensor.start()
+        if self.clock:
+            self.clock.start()
+        return self
+
+    def stop(self) -> None:
+        if self.clock:
+            self.clock.stop()
+        self.bus.stop()
+        self.sensor.stop()
+
+    def __enter__(self) -> EmulatedHardware:
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
