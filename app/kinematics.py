@@ -223,8 +223,10 @@ class StewartGeometry:
     # -- workspace ------------------------------------------------------------
     def workspace_violation(self, pose, margin: float = 0.0) -> str | None:
         """None when every leg is within [min + margin, max - margin]; otherwise the reason."""
-        d = self.leg_lengths(pose)
+        d = self._lengths(_floats(pose))
         lo, hi = self.min_length + margin, self.max_length - margin
+        if lo <= min(d) and max(d) <= hi:
+            return None
         for i, di in enumerate(d):
             if di < lo:
                 return (f"leg {i + 1} would be {di * 1000:.2f} mm, below its minimum "

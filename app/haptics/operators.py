@@ -1,0 +1,113 @@
+"""Virtual force-sensor input: operator models that push the simulated handle.
+
+For users without a sensor (or without hands free): each model returns the
+wrench a simulated hand applies to the handle [fx, fy, fz, tx, ty, tz] in the
+base frame at the handle's COM, or None when the hand is off. The device
+applies it physically (`HapticDevice.apply_handle_wrench`), so the simulated
+F/T sensor measures it, as it would a real hand.
+
+- `VirtualHand`: a spring-damper from an intended handle offset (from home) to
+  the handle; it yields when the device pushes back.
+- `ForceProfile`: a wrench time series (CSV or generated signals).
+- `LiveHand`: a virtual hand whose target the UI sets at about 20 Hz; the
+  target is ramped between updates inside the 1 kHz loop so the force has no
+  steps; `release()` lets go.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.haptics.signals import Channels
+
+
+@dataclass(frozen=True)
+class HandConfig:
+    """stiffness [N/m, N m/rad] and damping [N s/m, N m s/rad] per axis of the offset."""
+
+    stiffness: tuple[float, ...] = (1000.0, 1000.0, 1000.0, 0.0, 0.0, 0.0)
+    damping: tuple[float, ...] = (10.0, 10.0, 10.0, 0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if len(self.stiffness) != 6 or len(self.damping) != 6:
+            raise ValueError("hand stiffness and damping need 6 values each")
+        if min(self.stiffness) < 0 or min(self.damping) < 0:
+            raise ValueError("hand stiffness and damping must be >= 0")
+
+    def equilibrium_fraction(self, admittance_stiffness: float, axis: int = 0) -> float:
+        """Where a held target puts the handle against the admittance: K_h / (K_h + K)."""
+        k = self.stiffness[axis]
+        return k / (k + admittance_stiffness)
+
+
+def spring_damper(config: HandConfig, target_offset, handle_offset, handle_velocity) -> np.ndarray:
+    k, d = np.asarray(config.stiffness), np.asarray(config.damping)
+    return k * (np.asarray(target_offset) - handle_offset) - d * handle_velocity
+
+
+@dataclass(frozen=True)
+class VirtualHand:
+    """A hand holding the handle towards `target(t)`, an offset from home (6,) [m, rad]."""
+
+    target: Channels
+    config: HandConfig = HandConfig()
+
+    def hand_wrench(self, t: float, handle_offset, handle_velocity) -> np.ndarray | None:
+        return spring_damper(self.config, self.target.value(t), handle_offset, handle_velocity)
+
+
+@dataclass(frozen=True)
+class ForceProfile:
+    """A hand that pushes with `wrench(t)` whatever the handle does."""
+
+    wrench: Channels
+
+    def hand_wrench(self, t: float, handle_offset, handle_velocity) -> np.ndarray | None:
+        return self.wrench.value(t)
+
+
+class LiveHand:
+    """The UI's hand: `set_target` at ~20 Hz from another thread, ramped over `ramp` [s]."""
+
+    def __init__(self, config: HandConfig = HandConfig(), ramp: float = 0.05) -> None:
+        self.config = config
+        self.ramp = ramp
+        self._lock = threading.Lock()
+        self._from = np.zeros(6)
+        self._to: np.ndarray | None = None
+        self._t_set = 0.0
+        self._now = 0.0
+
+    @property
+    def holding(self) -> bool:
+        return self._to is not None
+
+    def set_target(self, offset) -> None:
+        """Grab (or move) the handle towards `offset` (6,) from home [m, rad]."""
+        with self._lock:
+            self._from = self._current(self._now) if self._to is not None else np.asarray(
+                offset, float)
+            self._to = np.asarray(offset, float)
+            self._t_set = self._now
+
+    def release(self) -> None:
+        with self._lock:
+            self._to = None
+
+    def _current(self, t: float) -> np.ndarray:
+        a = min(1.0, (t - self._t_set) / self.ramp) if self.ramp > 0 else 1.0
+        return self._from + a * (self._to - self._from)
+
+    def target(self, t: float) -> np.ndarray | None:
+        with self._lock:
+            self._now = t
+            return None if self._to is None else self._current(t)
+
+    def hand_wrench(self, t: float, handle_offset, handle_velocity) -> np.ndarray | None:
+        target = self.target(t)
+        if target is None:
+            return None
+        return spring_damper(self.config, target, handle_offset, handle_velocity)
