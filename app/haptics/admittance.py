@@ -28,7 +28,6 @@ import numpy as np
 from app.control.observers import expm
 from app.kinematics import StewartGeometry
 
-
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 UNITS = ("m", "m", "m", "rad", "rad", "rad")
 

@@ -13,6 +13,7 @@ clock. Deterministic given the device's seed and the operator.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -212,10 +213,8 @@ class HapticLoop:
             device.step()
         except (HapticTeleopError, RuntimeError) as exc:
             self.safety.trip(t, f"device failed: {exc}")
-            try:
+            with contextlib.suppress(HapticTeleopError, RuntimeError):
                 device.forces_off()
-            except (HapticTeleopError, RuntimeError):
-                pass
 
     # -- runs -------------------------------------------------------------------
     def run(self, duration: float, pace: bool = False,

@@ -75,7 +75,8 @@ class SafetySupervisor:
             return "non-finite platform velocity estimate (NaN)"
         lin = math.sqrt(sum(v * v for v in velocity[:3]))
         if lin > self.config.max_linear_speed:
-            return f"platform speed {lin:.3f} m/s above the limit {self.config.max_linear_speed} m/s"
+            return (f"platform speed {lin:.3f} m/s above the limit "
+                    f"{self.config.max_linear_speed} m/s")
         ang = max(abs(v) for v in velocity[3:])
         if ang > self.config.max_angular_speed:
             return (f"platform angular rate {ang:.2f} rad/s above the limit "
