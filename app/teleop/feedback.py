@@ -1,0 +1,148 @@
+"""Force feedback rendered from the lidar: a handle-frame force [N] that pushes back.
+
+The latest scan's returns are stored as points in the world frame (using the
+robot pose when the scan was taken); every haptic tick they are re-expressed
+in the robot's current frame, so a 5 Hz scan gives a force that moves
+smoothly at the 1 kHz haptic rate as the robot moves (no 200 ms steps).
+
+For each return i, in the robot frame: p_i its position, rho_i = |p_i| - R
+the clearance from the robot's disc (radius R), u_i = p_i / |p_i|.
+
+Spring field (obstacle proximity, all directions):
+
+    w_i     = clip((d0 - rho_i) / d0, 0, 1)           d0: influence distance
+    F_s     = -k_beam * sum_i w_i u_i, magnitude saturated at F_s,max
+
+Time-to-collision term (closing in the direction of travel; forward speed v):
+
+    c_i     = v * u_i,x                               closing speed of return i
+    tau_i   = max(rho_i, 0) / c_i                     for c_i > 0 and rho_i < d0
+    urgency = clip((tau_max - min_i tau_i) / (tau_max - tau_hard), 0, 1)
+    F_t     = -sign(v) * F_t,max * urgency * x_hat    pushes the handle toward zero speed
+
+F = F_s + F_t, magnitude limited to F_max (default 10 N). Handle frame =
+robot frame: fx forward, fy left, so an obstacle ahead gives fx < 0 and one on
+the left gives fy < 0 (turn right, away from it). Both terms vanish with no
+return within d0; the spring term does not depend on speed, the TTC term is
+zero when stopped. Returns reported too close (-inf, below range_min) count as
+obstacles at range_min on their beam (REP 117: "too close to measure").
+
+Continuity: every term is a continuous function of the robot pose and speed
+for a held scan (the sum has no normalization by the number of active beams,
+which would jump as beams enter). Points farther than d0 + `keep_margin_m`
+from the scan pose are dropped when a scan arrives; with the default 1 m
+margin, that matters only after 4.5 s without a new scan at 0.22 m/s. The TTC
+gate rho_i < d0 can switch a term on at a non-zero value only if
+v * tau_max > d0 (the defaults need v > 0.33 m/s, above the Burger's 0.22).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.errors import InputError
+from sim.lidar import LaserScan
+
+
+@dataclass(frozen=True)
+class FeedbackConfig:
+    """Force-rendering parameters. Distances [m], times [s], forces [N]."""
+
+    enabled: bool = True
+    influence_distance_m: float = 0.5     # d0
+    robot_radius_m: float = 0.105         # R, clearance measured from the disc edge
+    spring_gain_n: float = 0.15           # k_beam: force per fully weighted return
+    spring_max_n: float = 6.0             # F_s,max
+    ttc_max_n: float = 6.0                # F_t,max
+    ttc_hard_s: float = 0.5               # tau_hard: full TTC force at or below this
+    ttc_max_s: float = 1.5                # tau_max: no TTC force above this
+    max_force_n: float = 10.0             # F_max, the limit of the total
+    keep_margin_m: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("influence_distance_m", "spring_max_n", "max_force_n", "ttc_max_s"):
+            if not getattr(self, name) > 0:
+                raise InputError(f"feedback.{name}: must be > 0, got {getattr(self, name)!r}")
+        for name in ("robot_radius_m", "spring_gain_n", "ttc_max_n", "ttc_hard_s",
+                     "keep_margin_m"):
+            if not getattr(self, name) >= 0:
+                raise InputError(f"feedback.{name}: must be >= 0, got {getattr(self, name)!r}")
+        if not self.ttc_hard_s < self.ttc_max_s:
+            raise InputError(f"feedback.ttc_hard_s: must be < ttc_max_s ({self.ttc_max_s:g}), "
+                             f"got {self.ttc_hard_s:g}")
+
+
+_ZERO = np.zeros(2)
+
+
+class FeedbackRenderer:
+    """Holds the latest scan as world points; `force()` is cheap enough for 1 kHz."""
+
+    def __init__(self, config: FeedbackConfig | None = None) -> None:
+        self.config = config or FeedbackConfig()
+        self.enabled = self.config.enabled
+        self._points = np.zeros((0, 2))   # returns near the scan pose, world frame [m]
+
+    def reset(self) -> None:
+        self._points = np.zeros((0, 2))
+
+    def update_scan(self, scan: LaserScan, scan_pose) -> None:
+        """Take a new scan, taken with the robot at `scan_pose` (x, y, yaw) world frame."""
+        cfg = self.config
+        r = np.asarray(scan.ranges, dtype=float)
+        r = np.where(r == -np.inf, scan.range_min, r)
+        ok = np.isfinite(r)
+        ox, oy, oyaw = scan.sensor_offset
+        x, y, yaw = scan_pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        sx, sy = x + c * ox - s * oy, y + s * ox + c * oy       # sensor position, world
+        a = scan.angles[ok] + (yaw + oyaw)
+        rr = r[ok]
+        pts = np.stack([sx + rr * np.cos(a), sy + rr * np.sin(a)], axis=1)
+        keep = cfg.robot_radius_m + cfg.influence_distance_m + cfg.keep_margin_m
+        near = np.hypot(pts[:, 0] - x, pts[:, 1] - y) <= keep
+        self._points = np.ascontiguousarray(pts[near])
+
+    def force(self, robot_pose, robot_velocity) -> np.ndarray:
+        """Handle-frame force (fx forward, fy left) [N] at the robot's current pose
+        (x, y, yaw) world frame and velocity (v [m/s], omega [rad/s])."""
+        pts = self._points
+        if not self.enabled or not len(pts):
+            return _ZERO.copy()
+        cfg = self.config
+        x, y, yaw = robot_pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        dx = pts[:, 0] - x
+        dy = pts[:, 1] - y
+        px = c * dx + s * dy                   # robot frame
+        py = c * dy - s * dx
+        dist = np.hypot(px, py)
+        rho = dist - cfg.robot_radius_m
+        active = rho < cfg.influence_distance_m
+        if not active.any():
+            return _ZERO.copy()
+        px, py, dist, rho = px[active], py[active], dist[active], rho[active]
+        ux, uy = px / dist, py / dist
+        w = np.minimum((cfg.influence_distance_m - rho) / cfg.influence_distance_m, 1.0)
+        fx = -cfg.spring_gain_n * float(w @ ux)
+        fy = -cfg.spring_gain_n * float(w @ uy)
+        mag = math.hypot(fx, fy)
+        if mag > cfg.spring_max_n:
+            fx, fy = fx * cfg.spring_max_n / mag, fy * cfg.spring_max_n / mag
+
+        v = float(robot_velocity[0])
+        closing = v * ux
+        ahead = closing > 0.0
+        if ahead.any() and cfg.ttc_max_n > 0:
+            tau = float(np.min(np.maximum(rho[ahead], 0.0) / closing[ahead]))
+            urgency = (cfg.ttc_max_s - tau) / (cfg.ttc_max_s - cfg.ttc_hard_s)
+            if urgency > 0.0:
+                fx -= math.copysign(cfg.ttc_max_n * min(urgency, 1.0), v)
+
+        mag = math.hypot(fx, fy)
+        if mag > cfg.max_force_n:
+            fx, fy = fx * cfg.max_force_n / mag, fy * cfg.max_force_n / mag
+        return np.array([fx, fy])
