@@ -1,0 +1,54 @@
+"""Gain presets, overrides and the `[controller]` table."""
+
+import pytest
+
+from app.config import Table
+from app.control.controllers import CONTROLLERS, DISPLAY_NAMES
+from app.control.gains import PRESETS, GainsError, parse_controller_table
+from app.errors import InputError
+
+
+def test_presets_follow_the_tables():
+    sim, exp = PRESETS["simulation"], PRESETS["experiment"]
+    assert (sim.k1, sim.k2, sim.mu, sim.r, sim.w1, sim.w2) == (5, 2000, 0.005, 1.1, 0.8, 1.1)
+    assert (exp.k1, exp.k2, exp.mu) == (0.1, 400, 0.09)
+    assert sim.pq == pytest.approx(21 / 19) and sim.lh == pytest.approx(27 / 19)
+
+
+def test_replace_validates():
+    assert PRESETS["simulation"].replace(k2=1500).k2 == 1500
+    with pytest.raises(GainsError, match="unknown gain 'k9'"):
+        PRESETS["simulation"].replace(k9=1)
+    with pytest.raises(GainsError, match="1 < p/q < 2"):
+        PRESETS["simulation"].replace(p=19, q=21)
+    with pytest.raises(GainsError, match="positive odd integer"):
+        PRESETS["simulation"].replace(h=20)
+
+
+def table(data):
+    return Table({"controller": data}, "cfg.toml").table("controller")
+
+
+def test_controller_table():
+    choice = parse_controller_table(table({"name": "proposed", "preset": "experiment",
+                                           "overrides": {"mu": 0.02}}), tuple(CONTROLLERS))
+    assert choice.name == "proposed" and choice.gains.mu == 0.02 and choice.gains.k2 == 400
+
+
+@pytest.mark.parametrize("data, message", [
+    ({"name": "pid"}, "cfg.toml: controller.name: unknown value 'pid'"),
+    ({"name": "proposed", "overrides": {"kk2": 1}}, "controller.overrides.kk2: unknown gain"),
+    ({"name": "proposed", "overrides": {"k2": "big"}}, "controller.overrides.k2: expected a number"),
+    ({"name": "proposed", "overrides": {"epsilon": 2.0}}, "epsilon: the NRL needs 0 < epsilon < 1"),
+    ({"name": "proposed", "colour": "red"}, "controller.colour: unknown key"),
+])
+def test_controller_table_errors(data, message):
+    with pytest.raises(InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        parse_controller_table(table(data), tuple(CONTROLLERS))
+
+
+def test_registry_names():
+    assert list(CONTROLLERS) == ["nftsmc", "ftc-nftsmc1", "proposed", "ftc-nftsmc2-qprl",
+                                 "ftc-nftsmc2-dprl"]
+    assert list(DISPLAY_NAMES.values()) == ["NFTSMC", "FTC-NFTSMC1", "Proposed FTC",
+                                            "FTC-NFTSMC2-QPRL", "FTC-NFTSMC2-DPRL"]
