@@ -38,7 +38,8 @@ def test_controller_table():
 @pytest.mark.parametrize("data, message", [
     ({"name": "pid"}, "cfg.toml: controller.name: unknown value 'pid'"),
     ({"name": "proposed", "overrides": {"kk2": 1}}, "controller.overrides.kk2: unknown gain"),
-    ({"name": "proposed", "overrides": {"k2": "big"}}, "controller.overrides.k2: expected a number"),
+    ({"name": "proposed", "overrides": {"k2": "big"}},
+     "controller.overrides.k2: expected a number"),
     ({"name": "proposed", "overrides": {"epsilon": 2.0}}, "epsilon: the NRL needs 0 < epsilon < 1"),
     ({"name": "proposed", "colour": "red"}, "controller.colour: unknown key"),
 ])

@@ -1,0 +1,69 @@
+"""Controllers: the surface in plain floats, one interface, a double-integrator loop."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from app.control.controllers import CONTROLLERS, ControlOutput, make_controller
+from app.control.gains import PRESETS
+from app.control.surface import SurfaceConstants, equivalent_acceleration, surface, surface_terms
+from app.errors import InputError
+
+G = PRESETS["simulation"]
+small = st.floats(min_value=-0.5, max_value=0.5, allow_nan=False)
+
+
+@given(e=small, ed=small, xdd=small)
+def test_surface_terms_equal_the_vectorized_forms(e, ed, xdd):
+    s, a = surface_terms(SurfaceConstants(G), e, ed, xdd)
+    assert s == pytest.approx(float(surface(e, ed, G)), rel=1e-12, abs=1e-15)
+    assert a == pytest.approx(float(equivalent_acceleration(e, ed, xdd, G)), rel=1e-12, abs=1e-15)
+
+
+class DoubleIntegrator:
+    """Nominal model M = m I, V = 0, G = 0 (stand-in for tests)."""
+
+    def __init__(self, m=0.5):
+        self.M = np.eye(6) * m
+
+    def terms(self, pose, vel):
+        return self.M, np.zeros(6), np.zeros(6)
+
+
+@pytest.mark.parametrize("name", list(CONTROLLERS))
+def test_each_controller_drives_a_double_integrator_to_the_reference(name):
+    """Plant x'' = F/m_true + d with m_true = 2 m_nominal and a constant d: only the
+    observers remove the offset; every controller converges."""
+    dt, m_true = 1e-3, 1.0
+    c = make_controller(name, G, DoubleIntegrator(0.5), dt, leg_force_limit=50.0)
+    x, v = np.zeros(6), np.zeros(6)
+    c.reset(x)
+    J = np.eye(6)
+    target = np.full(6, 0.01)
+    d = np.full(6, 0.2)
+    for _ in range(3000):
+        out = c.step(dt, x, target, np.zeros(6), np.zeros(6), J)
+        a = out.F / m_true + d
+        x, v = x + v * dt + 0.5 * a * dt * dt, v + a * dt
+    assert isinstance(out, ControlOutput)
+    assert out.tau == pytest.approx(out.F)  # J = I
+    bound = 2e-4 if name == "nftsmc" else 1e-6
+    assert np.abs(target - x).max() < bound
+    if name != "nftsmc":
+        # x3 = d + (1/m_true - 1/m_nom) F = the lumped disturbance in acceleration
+        assert out.x3_hat == pytest.approx(d + (1 / m_true - 2.0) * out.F, abs=1e-3)
+
+
+def test_saturation_is_flagged_and_clipped():
+    c = make_controller("proposed", G, DoubleIntegrator(), 1e-3, leg_force_limit=1.0)
+    c.reset(np.zeros(6))
+    out = c.step(1e-3, np.zeros(6), np.full(6, 0.05), np.zeros(6), np.zeros(6), np.eye(6))
+    assert all(out.saturated) and np.abs(out.tau).max() == 1.0
+    # the observer's next input is the acceleration of the clipped force
+    assert c.acceleration_command == pytest.approx(out.F / 0.5)
+
+
+def test_unknown_controller():
+    with pytest.raises(InputError, match="unknown controller 'pid'"):
+        make_controller("pid", G, DoubleIntegrator(), 1e-3)
