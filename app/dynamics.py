@@ -112,3 +112,31 @@ class NominalDynamics:
                                                        + np.cross(omega, Iw @ omega))
         G = Jv.T @ np.array([0.0, 0.0, self.mass * self.gravity])
         return M, V, G
+
+
+NOMINAL_MODELS = ("rigid-top", "platform", "with-handle")
+
+
+def nominal_model(desc, kind: str = "rigid-top") -> NominalDynamics:
+    """The controllers' nominal model of a described device.
+
+    - "platform": the thesis's model, the platform alone.
+    - "rigid-top": the platform with the F/T sensor body and the handle lumped
+      into one body centred at P (their masses are in the device file). Our
+      sensor (226 g) and handle outweigh the platform (145 g); with the
+      platform-only model the observer loops lose stability under the faults.
+    - "with-handle": the same parts with their true COM offset (couples
+      translation and rotation; ~10x slower to evaluate).
+    The legs are in none of them: they stay the uncertainty the observers absorb.
+    """
+    if kind == "platform":
+        return NominalDynamics.from_description(desc)
+    full = NominalDynamics.from_description(desc, include_handle=True)
+    if kind == "with-handle":
+        return full
+    if kind == "rigid-top":
+        zc = full.com_offset[2]
+        extra = full.mass * zc * zc  # inertia back about P (parallel axes)
+        ix, iy, iz = (float(v) for v in full.inertia)
+        return NominalDynamics(full.mass, (ix + extra, iy + extra, iz))
+    raise ValueError(f"unknown nominal model {kind!r}; expected one of {', '.join(NOMINAL_MODELS)}")

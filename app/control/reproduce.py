@@ -104,18 +104,10 @@ class TableSettings:
 
 
 def nominal_model(desc, kind: str):
-    """The controllers' nominal model (see the module docstring)."""
-    from app.dynamics import NominalDynamics
+    """The controllers' nominal model (see `app.dynamics.nominal_model`)."""
+    from app.dynamics import nominal_model as model
 
-    if kind == "platform":
-        return NominalDynamics.from_description(desc)
-    if kind == "rigid-top":
-        full = NominalDynamics.from_description(desc, include_handle=True)
-        zc = full.com_offset[2]
-        extra = full.mass * zc * zc  # inertia back about P (parallel axes)
-        ix, iy, iz = (float(v) for v in full.inertia)
-        return NominalDynamics(full.mass, (ix + extra, iy + extra, iz))
-    raise ValueError(f"unknown nominal model {kind!r}; expected rigid-top or platform")
+    return model(desc, kind)
 
 
 def run_table_controller(name: str, settings: TableSettings, desc=None,

@@ -1,0 +1,59 @@
+"""Assemble a `HapticLoop` from a device and a validated configuration.
+
+One place where controller, gains, nominal model, faults, admittance and safety
+meet, so the CLI, the reproductions, the session engine and the UI build the
+same loop.
+
+The nominal model: by default "rigid-top", the platform with the F/T sensor
+body and the handle lumped at P (`app.dynamics.nominal_model`); the thesis's
+platform-only model ("platform") leaves the Proposed FTC unstable under the
+`haptic` faults on our plant (reported in the table9 reproduction).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from app.control.controllers import make_controller
+from app.control.faults import NO_FAULTS, Disturbance, FaultSet
+from app.control.gains import PRESETS, Gains
+from app.device import HapticDevice
+from app.device_file import DeviceDescription
+from app.dynamics import NOMINAL_MODELS, nominal_model
+from app.haptics.admittance import Admittance, AdmittanceConfig
+from app.haptics.loop import HapticLoop
+from app.haptics.safety import SafetyConfig, SafetySupervisor
+from app.haptics.wrench import HandleWrench
+from app.kinematics import StewartGeometry
+
+
+@dataclass(frozen=True)
+class HapticConfig:
+    controller: str = "proposed"
+    gains: Gains = field(default_factory=lambda: PRESETS["simulation"])
+    faults: FaultSet = NO_FAULTS
+    disturbance: bool = False
+    nominal: str = "rigid-top"
+    admittance: AdmittanceConfig = AdmittanceConfig()
+    safety: SafetyConfig = SafetyConfig()
+
+    def __post_init__(self) -> None:
+        if self.nominal not in NOMINAL_MODELS:
+            raise ValueError(f"nominal model {self.nominal!r}; expected one of {NOMINAL_MODELS}")
+
+
+def build_controller(desc: DeviceDescription, config: HapticConfig, period: float):
+    return make_controller(config.controller, config.gains,
+                           nominal_model(desc, config.nominal), period,
+                           min(desc.actuator.max_force, config.safety.max_leg_force))
+
+
+def build_loop(device: HapticDevice, desc: DeviceDescription, config: HapticConfig,
+               operator=None) -> HapticLoop:
+    geometry = StewartGeometry.from_description(desc)
+    return HapticLoop(
+        device, geometry, build_controller(desc, config, device.period),
+        Admittance(config.admittance, geometry, device.period),
+        HandleWrench.from_description(desc), faults=config.faults,
+        disturbance=Disturbance(enabled=config.disturbance), operator=operator,
+        safety=SafetySupervisor(config.safety))
