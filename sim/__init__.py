@@ -1,1 +1,3 @@
-"""Simulated things: the MuJoCo Stewart device, the pymunk world, the robot and its lidar. Never imports app/."""
+"""Simulated things: the MuJoCo Stewart device, the pymunk world, the robot, its lidar.
+
+Never imports app/."""
