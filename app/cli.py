@@ -20,6 +20,7 @@ COMMAND_MODULES = [
     "app.device_cli",
     "app.control.reproduce_cli",
     "app.hw_cli",
+    "app.teleop.world_cli",
 ]
 
 INPUT_ERRORS = (InputError, SimInputError, DriverInputError)

@@ -140,12 +140,13 @@ class Lidar:
         cfg = self.config
         r = self.true_ranges(robot_pose)
         if noise and cfg.noise_std_m > 0:
-            r = r + self.rng.normal(0.0, cfg.noise_std_m, size=r.shape)
+            r += self.rng.normal(0.0, cfg.noise_std_m, size=r.shape)
         if cfg.quantization_m > 0:
-            with np.errstate(invalid="ignore"):
-                r = np.round(r / cfg.quantization_m) * cfg.quantization_m
-        r = np.where(r > cfg.range_max, np.inf, r)
-        r = np.where(r < cfg.range_min, -np.inf, r)
+            r *= 1.0 / cfg.quantization_m
+            np.round(r, out=r)
+            r *= cfg.quantization_m
+        r[r > cfg.range_max] = np.inf
+        r[r < cfg.range_min] = -np.inf
         r.setflags(write=False)
         return LaserScan(
             stamp=float(stamp),

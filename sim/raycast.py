@@ -50,10 +50,12 @@ class RayCaster:
         # Outward normal of a CCW edge: the edge direction rotated clockwise.
         self._n = np.stack([tangent[:, 1], -tangent[:, 0]], axis=1) if len(e) else e
         self._t = tangent
+        self._nt = np.concatenate([self._n, tangent])         # normals, then tangents
         self._na = np.einsum("ij,ij->i", self._n, a)
         self._ta = np.einsum("ij,ij->i", tangent, a)
         self._tb = np.einsum("ij,ij->i", tangent, b)
         self._mid = (a + b) / 2.0
+        self._tmid = (self._ta + self._tb) / 2.0
         self._half = length / 2.0
         self._circles = np.asarray(geometry.circles, dtype=float).reshape(-1, 3)
 
@@ -63,39 +65,47 @@ class RayCaster:
         `inf` where nothing is hit within `max_range`.
         """
         o = np.asarray(origin, dtype=float)
-        d = np.asarray(directions, dtype=float)
-        best = np.full(len(d), np.inf)
+        d_t = np.ascontiguousarray(np.asarray(directions, dtype=float).T)   # (2, n)
+        n_rays = d_t.shape[1]
         r_max = self.max_range
+        best = np.full(n_rays, np.inf)
+        # Arrays are (primitive, ray): the min over primitives runs along rows.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if len(self._na):
+                plane = o @ self._n.T - self._na      # origin's height above each edge line
+                if np.maximum.reduceat(plane, self._poly_start).min() <= 0.0:
+                    return np.zeros(n_rays)           # origin inside (or on) a polygon
+                rel = self._mid - o
+                near = np.hypot(rel[:, 0], rel[:, 1]) - self._half <= r_max
+                keep = np.flatnonzero((plane >= 0.0) & near)
+                if len(keep):
+                    k = len(keep)
+                    proj = self._nt[np.concatenate([keep, keep + len(self._na)])] @ d_t
+                    nd, td = proj[:k], proj[k:]       # n . d (< 0: heading in), tangent . d
+                    t = np.full(nd.shape, np.inf)
+                    np.divide(-plane[keep, None], nd, out=t, where=nd < 0.0)
+                    # Position of the hit along the edge, relative to the edge's middle.
+                    along = t * td
+                    along += (o @ self._t[keep].T - self._tmid[keep])[:, None]
+                    np.abs(along, out=along)
+                    hit = np.where(along <= self._half[keep, None], t, np.inf)
+                    np.minimum(best, hit.min(axis=0), out=best)
 
-        if len(self._na):
-            plane = o @ self._n.T - self._na          # origin's height above each edge line
-            if np.maximum.reduceat(plane, self._poly_start).min() <= 0.0:
-                return np.zeros(len(d))               # origin inside (or on) a polygon
-            rel = self._mid - o
-            near = np.hypot(rel[:, 0], rel[:, 1]) - self._half <= r_max
-            keep = np.flatnonzero((plane >= 0.0) & near)
-            if len(keep):
-                n = self._n[keep]
-                approach = -(d @ n.T)                  # > 0 when the ray heads into the edge
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    t = plane[keep] / approach
-                along = (o @ self._t[keep].T) + t * (d @ self._t[keep].T)
-                ok = ((approach > 0.0) & (t <= r_max)
-                      & (along >= self._ta[keep]) & (along <= self._tb[keep]))
-                best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
-
-        if len(self._circles):
-            oc = o - self._circles[:, :2]
-            r = self._circles[:, 2]
-            dist2 = np.einsum("ij,ij->i", oc, oc)
-            if np.any(dist2 <= r * r):
-                return np.zeros(len(d))               # origin inside (or on) a circle
-            keep = np.flatnonzero(np.sqrt(dist2) - r <= r_max)
-            if len(keep):
-                bb = d @ oc[keep].T                    # d . (o - c)
-                disc = bb * bb - (dist2[keep] - r[keep] ** 2)
-                with np.errstate(invalid="ignore"):
-                    t = -bb - np.sqrt(disc)
-                ok = (disc >= 0.0) & (t >= 0.0) & (t <= r_max)
-                best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
+            if len(self._circles):
+                oc = o - self._circles[:, :2]
+                r = self._circles[:, 2]
+                dist2 = np.einsum("ij,ij->i", oc, oc)
+                if np.any(dist2 <= r * r):
+                    return np.zeros(n_rays)           # origin inside (or on) a circle
+                keep = np.flatnonzero(np.sqrt(dist2) - r <= r_max)
+                if len(keep):
+                    bb = oc[keep] @ d_t                # d . (o - c)
+                    # From outside, the entry is ahead (t >= 0) exactly when the ray
+                    # points at the circle; a miss gives NaN, which fails t >= 0.
+                    t = np.sqrt(bb * bb - (dist2[keep] - r[keep] ** 2)[:, None])
+                    t += bb
+                    np.negative(t, out=t)
+                    hit = np.where(t >= 0.0, t, np.inf)
+                    np.minimum(best, hit.min(axis=0), out=best)
+        best[best > r_max] = np.inf
         return best

@@ -115,6 +115,9 @@ class DiffDriveRobot:
         self.drive = (0.0, 0.0)          # (v, omega) after limits and acceleration
         self.collisions = 0
         self._touching: set[pymunk.Shape] = set()
+        self._contact_changed = False    # a contact began or ended during the last step
+        self._vel_set = (0.0, 0.0)       # body velocity asked for in the last step [m/s]
+        self._omega_set = 0.0
         self._armed = True
         self._bound = -math.inf          # lower bound on the clearance, from the last query
         self.clearance = self._measure_clearance(0.0)
@@ -139,7 +142,8 @@ class DiffDriveRobot:
         self.drive = (v, omega)
         body = self.body
         # A frictionless disc feels no contact torque: set the turn rate directly.
-        body.angular_velocity = omega
+        if omega != self._omega_set:
+            body.angular_velocity = self._omega_set = omega
         # Reach the unicycle velocity through Chipmunk's own velocity update
         # (v += f/m dt), which runs after this step's position update and before
         # the contact solver, as a velocity_func would but without a Python
@@ -147,9 +151,15 @@ class DiffDriveRobot:
         # obstacle, and the next step moves the body with what is left, along
         # the heading in the middle of that move.
         heading = body.angle + 1.5 * omega * dt
-        vel = body.velocity
+        if self._touching or self._contact_changed:
+            vx, vy = body.velocity              # the solver may have changed it
+        else:
+            vx, vy = self._vel_set              # no contact: exactly what was asked
+        self._contact_changed = False
+        tx, ty = v * math.cos(heading), v * math.sin(heading)
         k = cfg.mass_kg / dt
-        body.force = (k * (v * math.cos(heading) - vel.x), k * (v * math.sin(heading) - vel.y))
+        body.force = (k * (tx - vx), k * (ty - vy))
+        self._vel_set = (tx, ty)
         self.space.step(dt)
         self.clearance = c = self._measure_clearance(abs(v) * dt)
         if c < self.min_clearance:
@@ -163,19 +173,28 @@ class DiffDriveRobot:
             self.collisions += 1
             self._armed = False
         self._touching.add(arbiter.shapes[1])
+        self._contact_changed = True
 
     def _separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data) -> None:
         self._touching.discard(arbiter.shapes[1])
+        self._contact_changed = True
 
     def _measure_clearance(self, moved: float) -> float:
-        """Clearance [m] after moving at most `moved` [m] since the last call."""
+        """Clearance [m] after moving at most `moved` [m] since the last call.
+
+        The nearest surface is at most `moved` farther than it was, so the query
+        radius can be that small (pymunk's cost grows with the radius).
+        """
         horizon = self.config.clearance_horizon_m
         r = self.config.radius_m
         self._bound -= moved + 1e-12
         if self._bound > horizon:
             return horizon
         pos = self.body.position
-        hit = self.space.point_query_nearest(pos, horizon + r, QUERY_FILTER)
+        radius = min(horizon, self._bound + 2.0 * (moved + 1e-9)) + r
+        hit = self.space.point_query_nearest(pos, radius, QUERY_FILTER)
+        if hit is None and radius < horizon + r:
+            hit = self.space.point_query_nearest(pos, horizon + r, QUERY_FILTER)
         if hit is not None:
             self._bound = hit.distance - r
             return min(self._bound, horizon)

@@ -84,10 +84,10 @@ class FeedbackRenderer:
     def __init__(self, config: FeedbackConfig | None = None) -> None:
         self.config = config or FeedbackConfig()
         self.enabled = self.config.enabled
-        self._points = np.zeros((0, 2))   # returns near the scan pose, world frame [m]
+        self._points = np.zeros(0, complex)   # returns near the scan pose, world x + iy [m]
 
     def reset(self) -> None:
-        self._points = np.zeros((0, 2))
+        self._points = np.zeros(0, complex)
 
     def update_scan(self, scan: LaserScan, scan_pose) -> None:
         """Take a new scan, taken with the robot at `scan_pose` (x, y, yaw) world frame."""
@@ -101,10 +101,9 @@ class FeedbackRenderer:
         sx, sy = x + c * ox - s * oy, y + s * ox + c * oy       # sensor position, world
         a = scan.angles[ok] + (yaw + oyaw)
         rr = r[ok]
-        pts = np.stack([sx + rr * np.cos(a), sy + rr * np.sin(a)], axis=1)
+        pts = (sx + rr * np.cos(a)) + 1j * (sy + rr * np.sin(a))
         keep = cfg.robot_radius_m + cfg.influence_distance_m + cfg.keep_margin_m
-        near = np.hypot(pts[:, 0] - x, pts[:, 1] - y) <= keep
-        self._points = np.ascontiguousarray(pts[near])
+        self._points = np.ascontiguousarray(pts[np.abs(pts - complex(x, y)) <= keep])
 
     def force(self, robot_pose, robot_velocity) -> np.ndarray:
         """Handle-frame force (fx forward, fy left) [N] at the robot's current pose
@@ -114,33 +113,31 @@ class FeedbackRenderer:
             return _ZERO.copy()
         cfg = self.config
         x, y, yaw = robot_pose
-        c, s = math.cos(yaw), math.sin(yaw)
-        dx = pts[:, 0] - x
-        dy = pts[:, 1] - y
-        px = c * dx + s * dy                   # robot frame
-        py = c * dy - s * dx
-        dist = np.hypot(px, py)
-        rho = dist - cfg.robot_radius_m
-        active = rho < cfg.influence_distance_m
-        if not active.any():
+        r0, d0 = cfg.robot_radius_m, cfg.influence_distance_m
+        # Points as complex numbers: one subtraction and one rotation to the robot frame.
+        z = (pts - complex(x, y)) * complex(math.cos(yaw), -math.sin(yaw))
+        dist = np.abs(z)
+        active = dist < r0 + d0                 # rho < d0
+        z = z[active]
+        if not len(z):
             return _ZERO.copy()
-        px, py, dist, rho = px[active], py[active], dist[active], rho[active]
-        ux, uy = px / dist, py / dist
-        w = np.minimum((cfg.influence_distance_m - rho) / cfg.influence_distance_m, 1.0)
-        fx = -cfg.spring_gain_n * float(w @ ux)
-        fy = -cfg.spring_gain_n * float(w @ uy)
-        mag = math.hypot(fx, fy)
+        dist = dist[active]
+        w = np.minimum((r0 + d0 - dist) * (1.0 / d0), 1.0)
+        f = -cfg.spring_gain_n * complex(np.dot(w / dist, z))     # -k sum w_i u_i
+        mag = abs(f)
         if mag > cfg.spring_max_n:
-            fx, fy = fx * cfg.spring_max_n / mag, fy * cfg.spring_max_n / mag
+            f *= cfg.spring_max_n / mag
+        fx, fy = f.real, f.imag
 
         v = float(robot_velocity[0])
-        closing = v * ux
-        ahead = closing > 0.0
-        if ahead.any() and cfg.ttc_max_n > 0:
-            tau = float(np.min(np.maximum(rho[ahead], 0.0) / closing[ahead]))
-            urgency = (cfg.ttc_max_s - tau) / (cfg.ttc_max_s - cfg.ttc_hard_s)
-            if urgency > 0.0:
-                fx -= math.copysign(cfg.ttc_max_n * min(urgency, 1.0), v)
+        if v != 0.0 and cfg.ttc_max_n > 0:
+            # 1 / tau_i = (v u_x,i) / max(rho_i, 0); the largest is the nearest collision.
+            rho = np.maximum(dist - r0, 1e-12)
+            inv_tau = float(np.max((v * z.real) / (dist * rho)))
+            if inv_tau > 0.0:
+                urgency = (cfg.ttc_max_s - 1.0 / inv_tau) / (cfg.ttc_max_s - cfg.ttc_hard_s)
+                if urgency > 0.0:
+                    fx -= math.copysign(cfg.ttc_max_n * min(urgency, 1.0), v)
 
         mag = math.hypot(fx, fy)
         if mag > cfg.max_force_n:

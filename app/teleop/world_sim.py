@@ -66,12 +66,15 @@ class WorldSim:
         """Advance sim time by dt: world step [s] (split into physics sub-steps)."""
         if not dt > 0:
             raise InputError(f"world step: dt must be > 0, got {dt}")
-        n = max(1, math.ceil(dt / self.config.physics_dt_s - 1e-9))
-        h = dt / n
+        if dt <= self.config.physics_dt_s:
+            n, h = 1, dt
+        else:
+            n = math.ceil(dt / self.config.physics_dt_s - 1e-9)
+            h = dt / n
         for _ in range(n):
             self.robot.step(h)
             self.time += h
-            if self.time >= self._scans * self._period - 1e-9:
+            if self.time >= self._next_scan:
                 self._take_scan()
 
     def _take_scan(self) -> None:
@@ -80,6 +83,7 @@ class WorldSim:
                                            noise=self.config.lidar_noise)
         self.scan_pose = pose
         self._scans += 1
+        self._next_scan = self._scans * self._period - 1e-9
 
     # -- what the session engine reads --------------------------------------------
     @property
