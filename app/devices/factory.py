@@ -1,0 +1,92 @@
+"""Open a `HapticDevice` by kind: the simulated, the real or the emulated hardware device.
+
+    open_device("sim", desc, seed=1)
+    open_device("real", desc, actuators_port="/dev/ttyUSB0", ft_port="/dev/ttyUSB1",
+                calibration="calib.toml")
+    open_device("emulated", desc)        # the real driver stack against pty emulators
+
+`add_device_options` adds `--device`, `--actuators`, `--ft`, `--baud` and
+`--calibration` to a command; `device_from_args` opens what they name.
+Without a calibration file the hardware uses the nominal counts map over the
+description's stroke; `calibration_warning` gives the CLI the line to print.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from app.device import HapticDevice
+from app.device_file import DeviceDescription
+from app.errors import InputError
+
+DEVICE_KINDS = ("sim", "real", "emulated")
+DEFAULT_BAUD = 57600
+
+
+def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,
+                actuators_port: str | None = None, ft_port: str | None = None,
+                baud: int = DEFAULT_BAUD, calibration: str | Path | None = None
+                ) -> HapticDevice:
+    """The device of `kind` ("sim", "real" or "emulated"); bad input is an `InputError`."""
+    if kind == "sim":
+        from app.devices.simulated import SimulatedDevice
+
+        return SimulatedDevice(desc, seed=seed)
+    if kind not in DEVICE_KINDS:
+        raise InputError(f"device {kind!r}: expected one of {', '.join(DEVICE_KINDS)}")
+    from app.devices.hardware import HardwareConfig, HardwareDevice
+
+    if baud <= 0:
+        raise InputError(f"--baud {baud}: must be > 0")
+    config = HardwareConfig(bus_baud=baud)
+    legs = _calibration(calibration)
+    if kind == "emulated":
+        from app.devices.emulated import EmulatedHardwareDevice
+
+        return EmulatedHardwareDevice(desc, seed=seed, config=config, calibration=legs)
+    if not actuators_port:
+        raise InputError("--device real needs --actuators PORT (the MightyZap RS-485 port)")
+    if not ft_port:
+        raise InputError("--device real needs --ft PORT (the RFT80 sensor port)")
+    return HardwareDevice(desc, actuators_port, ft_port, config, legs)
+
+
+def _calibration(path: str | Path | None):
+    if path is None:
+        return None
+    from app.hw_calibration import read_calibration
+
+    legs = read_calibration(path)
+    if len(legs) != 6:
+        raise InputError(f"{path}: {len(legs)} actuators; a Stewart device has 6")
+    return legs
+
+
+def calibration_warning(kind: str, calibration: str | Path | None) -> str | None:
+    """The warning a CLI prints when hardware runs on the nominal counts map."""
+    if kind in ("real", "emulated") and calibration is None:
+        return ("no --calibration file: using the nominal counts map over the stroke "
+                "(run `haptic-teleop hw calibrate` for this device's actuators)")
+    return None
+
+
+def add_device_options(parser: argparse.ArgumentParser) -> None:
+    """`--device {sim,real,emulated}`, `--actuators`, `--ft`, `--baud`, `--calibration`."""
+    g = parser.add_argument_group("device")
+    g.add_argument("--device", choices=DEVICE_KINDS, default="sim",
+                   help="sim: MuJoCo; real: the hardware on --actuators/--ft; "
+                        "emulated: the hardware stack against built-in emulators")
+    g.add_argument("--actuators", metavar="PORT", help="MightyZap RS-485 port (--device real)")
+    g.add_argument("--ft", metavar="PORT", help="RFT80 F/T sensor port (--device real)")
+    g.add_argument("--baud", type=int, default=DEFAULT_BAUD,
+                   help=f"actuator bus baud rate (default {DEFAULT_BAUD})")
+    g.add_argument("--calibration", metavar="FILE",
+                   help="actuator calibration TOML from `hw calibrate` (default: nominal map)")
+
+
+def device_from_args(args: argparse.Namespace, desc: DeviceDescription,
+                     seed: int = 0) -> HapticDevice:
+    """The device the `add_device_options` options name."""
+    return open_device(args.device, desc, seed=seed, actuators_port=args.actuators,
+                       ft_port=args.ft, baud=args.baud, calibration=args.calibration)

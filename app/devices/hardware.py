@@ -1,0 +1,418 @@
+"""The hardware `HapticDevice`: six MightyZap 12Lf-17F-90 on RS-485 and an RFT80-6A01.
+
+Open: both ports, every actuator ID pinged (an overload or voltage error
+fails the open), the sensor's model name read and checked. Configure:
+feedback return mode 1 (echo + load; written only if different, it is
+EEPROM), goal speed, goal current, sensor output rate and low-pass filter,
+streaming on, tare (sensor bias). Counts <-> leg length per actuator from a
+`LegCalibration` each (`app.hw_calibration.read_calibration`; default the
+nominal linear map over the description's stroke).
+
+Force -> position. The MightyZap is a current-limited position servo, not a
+force source, so the controllers' leg forces drive virtual legs
+(`app.devices.virtual_legs`):
+
+    M_L l'' + b l' = tau - tau_g,   M_L = J^-T M_o J^-1, tau_g = J^-T G_o (at the reset pose)
+
+integrated exactly at the 1 ms control period (the controllers' gains are
+for 1 kHz) and pulled toward the latest measured lengths with time constant
+t_c (0.2 s; 0.02 s while forces are off). `read_leg_lengths` returns the
+virtual lengths; the virtual lengths, in counts, are the goal positions; the
+goal current is the smallest whose stall force reaches |tau| + 5 N (at least
+8 N): the servo cannot push much harder than the controller asked.
+Parameters: `HardwareConfig` and `VirtualLegConfig`.
+
+Rates. The control loop runs at 1 kHz on the wall clock: `step` sleeps to
+the next 1 ms deadline. The bus runs in its own thread, one cycle = sync
+write of the six goal positions and of the six goal currents, then six
+present-position loads, at `bus_rate_hz`, computed from the baud rate and
+packet sizes by `drivers.bus_timing` (57600 bps: 162 + 6x18 bytes... about
+29 Hz; 115200 bps: about 50 Hz) and never exceeded. The F/T sensor streams
+on its own UART (333 Hz at 115200 bps), read without waiting by `read_wrench`.
+
+Safety. Any driver error, a sensor silent for `sensor_timeout_s`, or
+`max_late_streak` consecutive periods each overrunning by more than
+`late_tolerance_s` is a fault: the bus stops sending goals (the servos hold
+their last goal; later leg forces are ignored) for `hold_s` or until
+`forces_off`, then broadcasts force off. The reads raise `DeviceError` with
+the reason from then on, so the haptic loop's supervisor trips (its hold,
+then its forces-off call), and the process lives on. A loop that stops
+calling `step` for `watchdog_s` gets its forces turned off (the next command
+turns them on again). A vanished bus cannot be told anything: the real servos
+then hold their last goal until their power is cut.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from app.device import HapticDevice, WrenchReading
+from app.device_file import DeviceDescription
+from app.devices.virtual_legs import VirtualLegConfig, VirtualLegs
+from app.errors import DeviceError, InputError
+from app.kinematics import StewartGeometry
+from drivers import ir_protocol as ir
+from drivers import mightyzap_model as mz
+from drivers.bus_timing import DEFAULT_TURNAROUND_S, CycleSpec, CycleTiming, cycle_timing
+from drivers.calibration import LegCalibration
+from drivers.errors import DriverError, DriverInputError
+from drivers.mightyzap import MightyZapBus
+from drivers.rft import RftSensor
+
+PERIOD_S = 0.001
+
+
+@dataclass(frozen=True)
+class HardwareConfig:
+    bus_baud: int = 57600                    # actuator RS-485 [bps]
+    sensor_baud: int = 115200                # F/T UART [bps]
+    sensor_rate_hz: int = 333                # F/T output rate (333 is the most 115200 bps allows)
+    sensor_filter_hz: int | None = 100       # sensor low-pass cutoff [Hz], None = off
+    sensor_model: str | None = "RFT80-6A01"  # model-name prefix to insist on (dividers 50/1000)
+    bus_timeout_s: float = 0.02              # reply timeout per request [s]
+    bus_retries: int = 1
+    turnaround_s: float = DEFAULT_TURNAROUND_S  # per exchange, return delay + adapter [s]
+    bus_rate_hz: float | None = None         # bus cycles [Hz]; None = the computed maximum
+    goal_speed_mps: float = mz.NO_LOAD_SPEED_MPS  # servo speed limit [m/s]
+    force_margin_n: float = 5.0              # goal current: stall force >= |tau| + margin [N]
+    min_force_n: float = 8.0                 # ... and >= this [N]
+    late_tolerance_s: float = 0.002          # a period overrunning by more is a missed deadline
+    max_late_streak: int = 20                # consecutive missed deadlines -> fault
+    hold_s: float = 0.5                      # after a fault: hold, then force off [s]
+    watchdog_s: float = 1.0                  # no `step` for this long -> forces off [s]
+    sensor_timeout_s: float = 0.1            # no F/T frame for this long -> fault [s]
+    reset_timeout_s: float = 5.0             # to reach the reset pose [s]
+    reset_tolerance_counts: int = 1          # reached = within this many counts
+    legs: VirtualLegConfig = VirtualLegConfig()
+
+
+@dataclass(frozen=True)
+class HardwareStats:
+    ticks: int              # control periods since reset
+    wall_s: float           # wall time since reset [s]
+    bus_cycles: int         # bus cycles since reset
+    missed_deadlines: int
+
+    @property
+    def loop_hz(self) -> float:
+        return self.ticks / self.wall_s if self.wall_s > 0 else 0.0
+
+    @property
+    def bus_hz(self) -> float:
+        return self.bus_cycles / self.wall_s if self.wall_s > 0 else 0.0
+
+
+def nominal_calibration(desc: DeviceDescription, ids: Sequence[int] = (1, 2, 3, 4, 5, 6)
+                        ) -> tuple[LegCalibration, ...]:
+    """The datasheet map for every leg: count 0 at the short stroke end, 4095 at the long."""
+    act = desc.actuator
+    return tuple(LegCalibration.nominal(leg, i, act.min_length, act.max_length)
+                 for leg, i in enumerate(ids))
+
+
+class HardwareDevice(HapticDevice):
+    """The real device on `actuators_port` and `ft_port`; open, checked and configured here."""
+
+    def __init__(self, desc: DeviceDescription, actuators_port: str, ft_port: str,
+                 config: HardwareConfig = HardwareConfig(),
+                 calibration: Sequence[LegCalibration] | None = None) -> None:
+        self.desc, self.config = desc, config
+        self.period = PERIOD_S
+        self.calibration = tuple(calibration or nominal_calibration(desc))
+        if len(self.calibration) != 6:
+            raise InputError(f"calibration has {len(self.calibration)} actuators; need 6")
+        self.ids = [c.device_id for c in self.calibration]
+        self.timing: CycleTiming = cycle_timing(
+            config.bus_baud, config.sensor_baud,
+            CycleSpec(write_goal_current=True, turnaround_s=config.turnaround_s))
+        if config.bus_rate_hz is not None and not 0 < config.bus_rate_hz <= self.max_bus_rate_hz:
+            raise InputError(f"bus rate {config.bus_rate_hz} Hz: must be in (0, "
+                             f"{self.max_bus_rate_hz:.1f}] at {config.bus_baud} bps")
+        self.geometry = StewartGeometry.from_description(desc)
+        self.legs = VirtualLegs(desc, self.period, config.legs)
+        self._lock = threading.Lock()        # state shared with the bus thread
+        self._stop = threading.Event()
+        self._off_now = threading.Event()    # cuts a fault's hold short
+        self._fault: str | None = None
+        self._tau = np.zeros(6)
+        self._enabled = False
+        self._off_pending = False
+        self._goals: dict[int, int] | None = None
+        self._currents = {i: mz.current_for_force_ma(config.min_force_n) for i in self.ids}
+        self._measured: np.ndarray | None = None
+        self._measured_counts: list[int] | None = None
+        self._bus_cycles = 0
+        self._last_step = time.monotonic()
+        self._ticks = 0
+        self.missed_deadlines = 0
+        self._late_streak = 0
+        self._t0 = self._deadline = time.perf_counter()
+        self._last_frame_t = time.monotonic()
+        self._wrench = WrenchReading(np.zeros(6))
+        self.forced_off_after_fault = False
+        self.bus: MightyZapBus | None = None
+        self.sensor: RftSensor | None = None
+        try:
+            self._open(actuators_port, ft_port)
+        except DriverInputError as exc:
+            self._close_ports()
+            raise InputError(str(exc)) from None
+        except DriverError as exc:
+            self._close_ports()
+            raise DeviceError(f"hardware check failed: {exc}") from None
+        self._thread = threading.Thread(target=self._run_bus, name="mightyzap-bus", daemon=True)
+        self._thread.start()
+
+    # -- open, check, configure -------------------------------------------------------
+    def _open(self, actuators_port: str, ft_port: str) -> None:
+        cfg = self.config
+        self.bus = MightyZapBus(actuators_port, cfg.bus_baud, timeout_s=cfg.bus_timeout_s,
+                                retries=cfg.bus_retries)
+        self.sensor = RftSensor(ft_port, cfg.sensor_baud)
+        for device_id in self.ids:
+            status = self.bus.ping(device_id)
+            if status.overload or status.voltage_error:
+                what = "overload shutdown" if status.overload else "input voltage out of range"
+                raise DeviceError(f"MightyZap ID {device_id} on {actuators_port}: {what} "
+                                  f"(error byte 0x{status.error:02X})")
+        self.sensor.stop_streaming()  # it may still stream from an earlier session
+        self.model_name = self.sensor.read_model_name()
+        if cfg.sensor_model and not self.model_name.startswith(cfg.sensor_model):
+            raise DeviceError(f"F/T sensor on {ft_port} is {self.model_name!r}, expected "
+                              f"{cfg.sensor_model} (its force/torque dividers)")
+        for device_id in self.ids:
+            if self.bus.read_register(device_id, ir.FEEDBACK_RETURN_MODE) != ir.FEEDBACK_LOAD_ONLY:
+                self.bus.configure_feedback_mode(device_id, ir.FEEDBACK_LOAD_ONLY)
+            else:
+                self.bus.feedback_mode[device_id] = ir.FEEDBACK_LOAD_ONLY
+            self.bus.set_goal_speed(device_id, mz.speed_raw(cfg.goal_speed_mps))
+        self.bus.sync_goal_currents(self._currents)
+        self._read_positions()
+        self.sensor.set_output_rate(cfg.sensor_rate_hz)
+        self.sensor.set_filter(cfg.sensor_filter_hz)
+        self.sensor.start_streaming()
+        self.sensor.next_sample(timeout_s=max(0.2, 5.0 / cfg.sensor_rate_hz))
+        self.tare()
+
+    def tare(self) -> None:
+        """Sensor bias: the current reading becomes zero (handle untouched)."""
+        self.sensor.set_bias(True)
+
+    # -- rates ---------------------------------------------------------------------------
+    @property
+    def max_bus_rate_hz(self) -> float:
+        """The most bus cycles per second the baud rate and packet sizes allow [Hz]."""
+        return self.timing.max_rate_hz
+
+    @property
+    def bus_rate_hz(self) -> float:
+        """Bus cycles per second this device runs [Hz] (<= `max_bus_rate_hz`)."""
+        return self.config.bus_rate_hz or self.max_bus_rate_hz
+
+    @property
+    def sensor_latency_s(self) -> float:
+        """Worst-case age of a wrench reading [s]: two frame periods."""
+        return 2.0 / self.config.sensor_rate_hz
+
+    @property
+    def fault(self) -> str | None:
+        return self._fault
+
+    def stats(self) -> HardwareStats:
+        return HardwareStats(self._ticks, time.perf_counter() - self._t0, self._bus_cycles,
+                             self.missed_deadlines)
+
+    # -- HapticDevice --------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self._ticks * self.period
+
+    def reset(self, pose: np.ndarray | None = None) -> None:
+        """Servo to `pose` (default home), wait until it is reached; the virtual legs rest there."""
+        self._check()
+        pose = self.geometry.home if pose is None else np.asarray(pose, float)
+        target = self.geometry.leg_lengths(pose)
+        goals = {c.device_id: c.counts(length) for c, length in zip(self.calibration, target)}
+        reset_force = self.desc.actuator.max_force
+        with self._lock:
+            self._tau = np.zeros(6)
+            self._goals = goals
+            self._currents = {i: mz.current_for_force_ma(reset_force) for i in self.ids}
+            self._enabled, self._measured_counts = True, None
+            self._last_step = time.monotonic() + self.config.reset_timeout_s  # no watchdog now
+        tol = self.config.reset_tolerance_counts
+        deadline = time.monotonic() + self.config.reset_timeout_s
+        reached = 0
+        while reached < 2:  # two bus cycles in a row within tolerance
+            if time.monotonic() > deadline:
+                raise DeviceError(f"actuators did not reach the reset pose within "
+                                  f"{self.config.reset_timeout_s:g} s: counts "
+                                  f"{self._measured_counts}, goals {list(goals.values())}")
+            cycles = self._bus_cycles
+            while self._bus_cycles == cycles:
+                self._check()
+                time.sleep(0.002)
+            counts = self._measured_counts
+            ok = all(abs(c - g) <= tol for c, g in zip(counts, goals.values()))
+            reached = reached + 1 if ok else 0
+        with self._lock:
+            self.legs.reset(self._measured, pose)
+            self._ticks, self.missed_deadlines, self._late_streak = 0, 0, 0
+            self._bus_cycles = 0
+            self._last_step = time.monotonic()
+        self._t0 = self._deadline = time.perf_counter()
+
+    def read_leg_lengths(self) -> np.ndarray:
+        """The virtual legs' lengths [m] (corrected toward the measured ones every period)."""
+        self._check()
+        return self.legs.lengths.copy()
+
+    def read_wrench(self) -> WrenchReading:
+        self._check()
+        try:
+            samples = self.sensor.poll()
+        except DriverError as exc:
+            raise self._failed(f"F/T sensor: {exc}") from None
+        now = time.monotonic()
+        if samples:
+            self._last_frame_t = now
+            self._wrench = WrenchReading(samples[-1].wrench, tuple(samples[-1].overload))
+        elif now - self._last_frame_t > self.config.sensor_timeout_s:
+            raise self._failed(f"F/T sensor on {self.sensor.port.path}: no frame for "
+                               f"{(now - self._last_frame_t) * 1e3:.0f} ms")
+        return self._wrench
+
+    def command_leg_forces(self, tau: np.ndarray) -> None:
+        """Leg forces [N] for the virtual legs; ignored after a fault (the servos hold)."""
+        if self._fault is not None:
+            return
+        tau = np.asarray(tau, float)
+        if tau.shape != (6,) or not np.all(np.isfinite(tau)):
+            raise self._failed(f"leg forces {tau!r} are not six finite numbers")
+        limit = self.desc.actuator.max_force
+        with self._lock:
+            self._tau = np.clip(tau, -limit, limit)
+            self._enabled = True
+
+    def step(self) -> None:
+        """Advance the virtual legs one period, queue the goals, wait for the next 1 ms deadline.
+
+        After a fault it only keeps the pace: the reason is raised by the reads."""
+        cfg = self.config
+        with self._lock:
+            tau, enabled, measured = self._tau, self._enabled, self._measured
+        self.legs.step(tau, measured, enabled)
+        goals = {c.device_id: c.counts(length)
+                 for c, length in zip(self.calibration, self.legs.lengths)}
+        force = np.clip(np.abs(tau) + cfg.force_margin_n, cfg.min_force_n,
+                        mz.stall_force_n(mz.MAX_CURRENT_MA))
+        currents = {i: mz.current_for_force_ma(f) for i, f in zip(self.ids, force.tolist())}
+        with self._lock:
+            if self._fault is None:
+                self._goals, self._currents = goals, currents
+            self._last_step = time.monotonic()
+        self._ticks += 1
+        self._wait_for_deadline()
+
+    def forces_off(self) -> None:
+        """Torque off on every actuator (broadcast, at the next bus cycle); idempotent."""
+        if self._fault is not None:
+            self._off_now.set()  # ends a fault's hold now
+        with self._lock:
+            self._tau = np.zeros(6)
+            if self._enabled:
+                self._enabled, self._off_pending = False, True
+
+    def close(self) -> None:
+        """Stop the bus thread, force off (broadcast), stop streaming, close both ports."""
+        self._off_now.set()
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=2.0)
+        if self.bus is not None:
+            with contextlib.suppress(DriverError):  # a vanished port
+                self.bus.write_register(ir.BROADCAST_ID, ir.FORCE_ON_OFF, 0)
+        self._close_ports()
+
+    # -- internals -----------------------------------------------------------------------
+    def _check(self) -> None:
+        if self._fault is not None:
+            raise DeviceError(self._fault)
+
+    def _failed(self, reason: str) -> DeviceError:
+        """Record the first fault (the bus thread then holds and forces off); the error to raise."""
+        with self._lock:
+            if self._fault is None:
+                self._fault = reason
+        return DeviceError(self._fault)
+
+    def _wait_for_deadline(self) -> None:
+        cfg = self.config
+        self._deadline += self.period
+        late = time.perf_counter() - self._deadline
+        if late <= 0:
+            time.sleep(-late)
+            self._late_streak = 0
+        elif late > cfg.late_tolerance_s:
+            self.missed_deadlines += 1
+            self._late_streak += 1
+            self._deadline = time.perf_counter()  # drop the backlog: no burst of short periods
+            if self._late_streak >= cfg.max_late_streak:
+                self._failed(f"missed {self._late_streak} control deadlines in a row "
+                             f"(each > {cfg.late_tolerance_s * 1e3:.0f} ms late)")
+        else:
+            self._late_streak = 0
+
+    def _read_positions(self) -> None:
+        counts = self.bus.present_positions(self.ids)
+        lengths = np.array([c.length_m(n) for c, n in zip(self.calibration, counts)])
+        with self._lock:
+            self._measured_counts, self._measured = counts, lengths
+            self._bus_cycles += 1
+
+    def _run_bus(self) -> None:
+        cycle = 1.0 / self.bus_rate_hz
+        next_t = time.perf_counter()
+        try:
+            while not self._stop.is_set() and self._fault is None:
+                self._bus_cycle()
+                next_t += cycle
+                delay = next_t - time.perf_counter()
+                if delay > 0:
+                    self._stop.wait(delay)
+                else:
+                    next_t = time.perf_counter()  # the bus is slower than computed: no burst
+        except DriverError as exc:
+            self._failed(f"actuator bus: {exc}")
+        except Exception as exc:  # noqa: BLE001 - the thread must report, never die silently
+            self._failed(f"actuator bus thread failed: {type(exc).__name__}: {exc}")
+        if self._fault is not None:
+            self._off_now.wait(self.config.hold_s)  # hold: the servos keep their last goal
+            with contextlib.suppress(DriverError):  # a vanished port cannot be told anything
+                self.bus.write_register(ir.BROADCAST_ID, ir.FORCE_ON_OFF, 0)
+                self.forced_off_after_fault = True
+
+    def _bus_cycle(self) -> None:
+        with self._lock:
+            if self._enabled and time.monotonic() - self._last_step > self.config.watchdog_s:
+                self._enabled, self._off_pending = False, True
+            goals, currents, enabled = self._goals, self._currents, self._enabled
+            off, self._off_pending = self._off_pending, False
+        if off:
+            self.bus.write_register(ir.BROADCAST_ID, ir.FORCE_ON_OFF, 0)
+        if enabled and goals is not None:
+            self.bus.sync_goal_positions(goals)
+            self.bus.sync_goal_currents(currents)
+        self._read_positions()
+
+    def _close_ports(self) -> None:
+        for port in (self.sensor, self.bus):
+            if port is not None:
+                with contextlib.suppress(DriverError):
+                    port.close()
