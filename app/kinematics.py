@@ -31,12 +31,16 @@ def _floats(values) -> list[float]:
     return values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
 
 
-def _inverse(J: list) -> np.ndarray | None:
-    try:
-        inv = np.linalg.inv(np.array(J))
-    except np.linalg.LinAlgError:
-        return None
-    return inv
+try:  # np.linalg.solve spends ~10 us checking arguments; its gufunc takes ~3 us
+    from numpy.linalg._umath_linalg import solve1 as _solve1
+
+    def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        x = _solve1(a, b)
+        if not np.isfinite(x[0]):
+            raise np.linalg.LinAlgError("singular matrix")
+        return x
+except ImportError:  # pragma: no cover - other numpy layouts
+    _solve = np.linalg.solve
 
 
 def _rotation_entries(rpy) -> tuple[float, ...]:
@@ -181,26 +185,27 @@ class StewartGeometry:
         return np.hstack([n, np.cross(Rb, n)])
 
     # -- forward kinematics ---------------------------------------------------
-    def forward(self, lengths, guess=None, tol: float = 1e-12, max_iter: int = 30) -> np.ndarray:
+    def forward(self, lengths, guess=None, tol: float = 1e-12, max_iter: int = 30,
+                guess_jacobian: np.ndarray | None = None) -> np.ndarray:
         """Pose whose leg lengths are `lengths` [m], by Newton-Raphson from `guess` (default home).
 
-        Warm-started from the last tick the pose is 1-2 steps away, so the
-        Jacobian is inverted once and reused while the residual falls at least
-        tenfold a step (quasi-Newton); it is refreshed otherwise. Converged when
-        every leg-length residual is below `tol` [m]. Raises KinematicsError
-        when it does not converge within `max_iter` steps.
+        Warm-started from the last tick the pose is 1-2 steps away, so one
+        Jacobian serves every step while the residual falls at least tenfold a
+        step (chord Newton); it is refreshed otherwise. `guess_jacobian`, the
+        Jacobian at `guess` when the caller has it (the loop computed it last
+        tick), spares the first evaluation. Converged when every leg-length
+        residual is below `tol` [m]. Raises KinematicsError when it does not
+        converge within `max_iter` steps.
         """
         target = _floats(lengths)
         x = np.array(self.home if guess is None else guess, dtype=float)
-        Jinv = None
+        J = guess_jacobian if guess is not None else None
         last = math.inf
         for _ in range(max_iter):
             xs = x.tolist()
-            if Jinv is None:
+            if J is None:
                 d, J = self._lengths_and_jacobian(xs)
-                Jinv = _inverse(J)
-                if Jinv is None:
-                    break
+                J = np.array(J)
             else:
                 d = self._lengths(xs)
             r = [di - ti for di, ti in zip(d, target)]
@@ -210,11 +215,13 @@ class StewartGeometry:
             if not err < 1.0:  # NaN, or diverged beyond any leg
                 break
             if err > 0.1 * last:  # slow progress: refresh the Jacobian here first
-                Jinv = _inverse(self._lengths_and_jacobian(xs)[1])
-                if Jinv is None:
-                    break
+                J = np.array(self._lengths_and_jacobian(xs)[1])
             last = err
-            x = x - Jinv @ r
+            try:
+                dx = _solve(J, np.array(r))
+            except (np.linalg.LinAlgError, RuntimeWarning):  # singular (warnings-as-errors too)
+                break
+            x = x - dx
         raise KinematicsError(
             "forward kinematics did not converge for leg lengths "
             f"{np.array2string(np.asarray(target) * 1000, precision=2)} mm; "
@@ -223,17 +230,20 @@ class StewartGeometry:
     # -- workspace ------------------------------------------------------------
     def workspace_violation(self, pose, margin: float = 0.0) -> str | None:
         """None when every leg is within [min + margin, max - margin]; otherwise the reason."""
-        d = self._lengths(_floats(pose))
+        return self.stroke_violation(self._lengths(_floats(pose)), margin)
+
+    def stroke_violation(self, lengths, margin: float = 0.0) -> str | None:
+        """None when every leg length [m] is within its stroke (less `margin`); else the reason."""
         lo, hi = self.min_length + margin, self.max_length - margin
-        if lo <= min(d) and max(d) <= hi:
+        if lo <= min(lengths) and max(lengths) <= hi:
             return None
-        for i, di in enumerate(d):
+        for i, di in enumerate(lengths):
             if di < lo:
-                return (f"leg {i + 1} would be {di * 1000:.2f} mm, below its minimum "
-                        f"{lo * 1000:.2f} mm")
+                return (f"leg {i + 1} would be {di * 1000:.3f} mm, below its minimum "
+                        f"{lo * 1000:.3f} mm")
             if di > hi:
-                return (f"leg {i + 1} would be {di * 1000:.2f} mm, above its maximum "
-                        f"{hi * 1000:.2f} mm")
+                return (f"leg {i + 1} would be {di * 1000:.3f} mm, above its maximum "
+                        f"{hi * 1000:.3f} mm")
         return None
 
     def check_workspace(self, pose, margin: float = 0.0) -> None:

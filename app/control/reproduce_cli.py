@@ -11,9 +11,9 @@ from app.errors import InputError
 def register(sub) -> None:
     from app.control.reproduce import NAMES
 
-    p = sub.add_parser("reproduce", help="reproduce the thesis's Figure 5 (fig5) or Tables 2 "
-                       "and 4 (table2, table4) on the simulated device")
-    p.add_argument("name", choices=NAMES, help="what to reproduce")
+    p = sub.add_parser("reproduce", help="reproduce the thesis's Figure 5 (fig5), Tables 2 "
+                       "and 4 (table2, table4) or Table 9 (table9) on the simulated device")
+    p.add_argument("name", choices=(*NAMES, "table9"), help="what to reproduce")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--start", choices=("rest", "on-trajectory"), default="rest",
                    help="tables: start at rest at home (default, as the real device) or at "
@@ -22,7 +22,7 @@ def register(sub) -> None:
                    help="tables: nominal model, the platform with sensor and handle (default) "
                    "or the thesis's platform alone")
     p.add_argument("--duration", type=float, default=20.0, metavar="S",
-                   help="tables: simulated time [s] (default 20)")
+                   help="tables: simulated time [s] (default 20; table9: 30)")
     p.set_defaults(func=_run)
 
 
@@ -36,6 +36,15 @@ def _run(args) -> int:
         raise InputError(f"{out}: cannot create the output directory ({exc.strerror})") from None
     if args.name == "fig5":
         reproduce.reproduce_fig5(out)
+        return 0
+    if args.name == "table9":
+        from app.haptics.table9 import Table9Settings, reproduce_table9
+
+        duration = 30.0 if args.duration == 20.0 else args.duration
+        print(f"table9: NFTSMC, FTC-NFTSMC1, Proposed FTC; simulation and experiment gains; "
+              f"{duration:g} s each", flush=True)
+        reproduce_table9(out, Table9Settings(duration=duration, nominal=args.nominal),
+                         progress=reproduce.progress_printer(sys.stderr))
         return 0
     if not args.duration > reproduce.FAULT_START:
         raise InputError(f"--duration: must be > {reproduce.FAULT_START:g} s (the faults start "

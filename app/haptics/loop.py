@@ -14,6 +14,7 @@ clock. Deterministic given the device's seed and the operator.
 from __future__ import annotations
 
 import contextlib
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -84,6 +85,7 @@ class HapticLoop:
         self._velocity = np.zeros(6)
         self._lengths = None
         self._leg_velocity = np.zeros(6)
+        self._jacobian = None
 
     # -- start ------------------------------------------------------------------
     def reset(self, pose=None) -> None:
@@ -136,7 +138,9 @@ class HapticLoop:
             lengths = self.device.read_leg_lengths()
             reading = self.device.read_wrench()
             wrench_sensor, overload = reading.wrench_sensor, reading.any_overload
-            self._leg_velocity += 0.2 * ((lengths - self._lengths) / dt - self._leg_velocity)
+            if not safety.running:  # only the damped hold needs the legs' velocity
+                self._leg_velocity += 0.2 * ((lengths - self._lengths) / dt
+                                             - self._leg_velocity)
             self._lengths = lengths
         except HapticTeleopError as exc:
             safety.trip(t, f"device read failed: {exc}")
@@ -159,6 +163,7 @@ class HapticLoop:
         if safety.running:
             try:
                 _, J = self.geometry.lengths_and_jacobian(pose)
+                self._jacobian = J  # at this pose: the next tick's FK starts here
                 control = self.controller.step(dt, pose, ref.pose, ref.velocity,
                                                ref.acceleration, J)
                 self._velocity = control.x2_hat
@@ -174,7 +179,9 @@ class HapticLoop:
         else:
             tau = safety.safe_forces(t, self._leg_velocity)
         fault_state = self.faults.state(t)
-        applied = self.faults.apply(t, tau) if safety.state != OFF else tau
+        applied = tau
+        if safety.state != OFF and any(fault_state.faulty):
+            applied = (1.0 - fault_state.rho) * tau + fault_state.bias
         self._actuate(t, applied)
         sample = HapticSample(t, pose, ref, wrench_sensor, hand, feedback, control, tau, applied,
                               fault_state, safety.state, safety.last_reason, overload,
@@ -184,16 +191,18 @@ class HapticLoop:
 
     def _measure(self, lengths, wrench_sensor) -> str | None:
         """FK and the input checks; updates the pose, or returns why it cannot."""
-        if not (np.all(np.isfinite(lengths)) and np.all(np.isfinite(wrench_sensor))):
+        values = lengths.tolist()
+        if not math.isfinite(sum(values) + sum(wrench_sensor.tolist())):
             return "non-finite leg length or F/T reading (NaN)"
-        try:
-            pose = self.geometry.forward(lengths, guess=self._pose, tol=1e-10)
-        except KinematicsError as exc:
-            return str(exc)
-        reason = self.geometry.workspace_violation(pose)
+        # FK converges onto the measured lengths, so the stroke check needs no pose.
+        reason = self.geometry.stroke_violation(values)
         if reason:
             return f"platform left the workspace: {reason}"
-        self._pose = pose
+        try:
+            self._pose = self.geometry.forward(lengths, guess=self._pose, tol=1e-10,
+                                               guess_jacobian=self._jacobian)
+        except KinematicsError as exc:
+            return str(exc)
         return None
 
     def _actuate(self, t: float, tau: np.ndarray) -> None:

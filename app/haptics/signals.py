@@ -79,20 +79,22 @@ class BandLimitedRandom:
     components: int = 24
     t0: float = 0.0
     ramp: float = 1.0  # fade-in time [s], so the operator starts gently
-    _f: np.ndarray = field(init=False, repr=False, compare=False)
-    _p: np.ndarray = field(init=False, repr=False, compare=False)
+    _f: tuple = field(init=False, repr=False, compare=False)  # angular frequencies [rad/s]
+    _p: tuple = field(init=False, repr=False, compare=False)  # phases [rad]
 
     def __post_init__(self) -> None:
         rng = np.random.default_rng(self.seed)
-        object.__setattr__(self, "_f", 2 * np.pi * rng.uniform(0.05, 1.0, self.components)
-                           * self.bandwidth)
-        object.__setattr__(self, "_p", rng.uniform(0, 2 * np.pi, self.components))
+        f = 2 * np.pi * rng.uniform(0.05, 1.0, self.components) * self.bandwidth
+        p = rng.uniform(0, 2 * np.pi, self.components)
+        object.__setattr__(self, "_f", tuple(f.tolist()))
+        object.__setattr__(self, "_p", tuple(p.tolist()))
 
     def value(self, t: float) -> float:
         if t < self.t0:
             return 0.0
         fade = min(1.0, (t - self.t0) / self.ramp) if self.ramp > 0 else 1.0
-        total = float(np.sum(np.sin(self._f * (t - self.t0) + self._p)))
+        tau = t - self.t0
+        total = sum(math.sin(f * tau + p) for f, p in zip(self._f, self._p))
         return fade * self.std * math.sqrt(2.0 / self.components) * total
 
 

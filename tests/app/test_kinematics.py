@@ -110,9 +110,9 @@ def test_generalized_force_equals_the_wrench_mujoco_transmits(desc, geometry):
 
 def test_workspace_check_names_the_leg_and_the_limit(geometry):
     assert geometry.workspace_violation(geometry.home) is None
-    with pytest.raises(WorkspaceError, match=r"leg \d would be .* mm, above its maximum 315\.04"):
+    with pytest.raises(WorkspaceError, match=r"leg \d would be .* mm, above its maximum 315\.035"):
         geometry.check_workspace(geometry.home + np.array([0, 0, 0.06, 0, 0, 0]))
-    with pytest.raises(WorkspaceError, match=r"below its minimum 224\.53 mm"):
+    with pytest.raises(WorkspaceError, match=r"below its minimum 224\.535 mm"):
         geometry.check_workspace(geometry.home - np.array([0, 0, 0.06, 0, 0, 0]))
 
 

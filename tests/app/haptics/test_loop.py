@@ -80,8 +80,9 @@ class Corrupting(IdealDevice):
     def read_leg_lengths(self):
         lengths = super().read_leg_lengths()
         if self.time >= self.t_bad:
-            if self.mode == "fk":
-                lengths = lengths * np.array([0.5, 1.5, 0.5, 1.5, 0.5, 1.5])
+            if self.mode == "fk":  # inside the stroke, but no pose has these lengths
+                lo, hi = self.desc.actuator.min_length + 1e-3, self.desc.actuator.max_length - 1e-3
+                lengths = np.array([lo, lo, lo, hi, lo, hi])
             elif self.mode == "workspace":
                 lengths = np.full(6, self.desc.actuator.max_length + 0.002)
         return lengths
