@@ -16,7 +16,14 @@ def _ideal(desc):
     return IdealDevice(desc)
 
 
-BACKENDS = {"mujoco": _simulated, "ideal-mock": _ideal}
+def _emulated_hardware(desc):
+    """The hardware backend (real drivers, 1 ms wall-clock steps) against the pty emulators."""
+    from app.devices.emulated import EmulatedHardwareDevice
+
+    return EmulatedHardwareDevice(desc, seed=3)
+
+
+BACKENDS = {"mujoco": _simulated, "ideal-mock": _ideal, "emulated-hardware": _emulated_hardware}
 
 
 @pytest.fixture(params=sorted(BACKENDS))
@@ -78,11 +85,13 @@ def test_virtual_hand_push_reads_on_the_sensor(device):
     if not device.supports_virtual_hand:
         pytest.skip("a real hand pushes this device's handle")
     device.reset()
-    for _ in range(3):
+    # A streaming sensor's reading is up to `sensor_latency_s` old: wait that much longer.
+    n = 3 + int(np.ceil(getattr(device, "sensor_latency_s", 0.0) / device.period))
+    for _ in range(n):
         device.step()
     before = device.read_wrench().wrench_sensor.copy()
     device.apply_handle_wrench(np.array([2.0, 0, 0, 0, 0, 0]))
-    for _ in range(3):
+    for _ in range(n):
         device.step()
     after = device.read_wrench().wrench_sensor
     assert after[0] - before[0] > 1.0  # +x push reads +fx at home (sensor frame = base frame)
