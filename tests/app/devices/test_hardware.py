@@ -1,0 +1,208 @@
+"""The hardware backend against the emulators: open/check/configure, force -> position,
+rates, faults through the haptic loop, and a closed-loop hold of home (short real-time runs)."""
+
+import time
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from app.devices.emulated import EmulatedHardwareDevice
+from app.devices.factory import add_device_options, calibration_warning, open_device
+from app.devices.hardware import HardwareConfig, HardwareDevice, nominal_calibration
+from app.devices.virtual_legs import VirtualLegConfig, VirtualLegs
+from app.errors import DeviceError, InputError
+from app.haptics.safety import OFF, RUNNING
+from app.haptics.stack import HapticConfig, build_loop
+from drivers import ir_protocol as ir
+from drivers import mightyzap_model as mz
+from drivers.bus_timing import CycleSpec, cycle_timing
+from drivers.emulators.hardware import EmulatedHardware
+
+
+@pytest.fixture
+def device(desc):
+    dev = EmulatedHardwareDevice(desc, seed=1)
+    yield dev
+    dev.close()
+
+
+def _steps(dev, n, tau=None):
+    for _ in range(n):
+        if tau is not None:
+            dev.command_leg_forces(tau)
+        dev.step()
+
+
+def _wait(predicate, timeout_s=1.0):
+    deadline = time.monotonic() + timeout_s
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.005)
+    return True
+
+
+# -- open, check, configure -------------------------------------------------------------
+def test_open_checks_both_ports_and_configures_actuators_and_sensor(device):
+    emu = device.hardware
+    assert device.model_name.startswith("RFT80-6A01")
+    for a in emu.bus.actuators:
+        assert a.feedback_mode == ir.FEEDBACK_LOAD_ONLY
+        assert a.peek(ir.GOAL_SPEED) == mz.speed_raw(mz.NO_LOAD_SPEED_MPS)
+        assert a.peek(ir.GOAL_CURRENT) == mz.current_for_force_ma(8.0)
+    sensor = emu.sensor
+    assert sensor.streaming and sensor.rate_hz == 333
+    assert sensor.filter == (1, 5)                 # first-order low-pass, 100 Hz
+    assert np.any(sensor.bias != 0)                # tared: the handle's weight is the zero
+
+
+def test_a_missing_actuator_or_a_wrong_sensor_fails_the_open_naming_it(desc):
+    with EmulatedHardware.for_device(desc) as hw:
+        legs = nominal_calibration(desc, ids=(1, 2, 3, 4, 5, 9))
+        with pytest.raises(DeviceError, match="ID 9"):
+            HardwareDevice(desc, hw.actuator_port, hw.sensor_port, calibration=legs)
+        with pytest.raises(DeviceError, match="RFT80-6A01.*expected RFT40"):
+            HardwareDevice(desc, hw.actuator_port, hw.sensor_port,
+                           HardwareConfig(sensor_model="RFT40"))
+
+
+def test_factory_kinds_and_bad_input(desc, tmp_path):
+    with pytest.raises(InputError, match="--actuators"):
+        open_device("real", desc, ft_port="/dev/null")
+    with pytest.raises(InputError, match="--ft"):
+        open_device("real", desc, actuators_port="/dev/null")
+    with pytest.raises(InputError, match="no such device"):
+        open_device("real", desc, actuators_port=str(tmp_path / "none"), ft_port="/dev/null")
+    with pytest.raises(InputError, match="device 'robot'"):
+        open_device("robot", desc)
+    assert calibration_warning("emulated", None) and calibration_warning("sim", None) is None
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    add_device_options(parser)
+    args = parser.parse_args(["--device", "emulated", "--baud", "115200"])
+    assert (args.device, args.baud, args.actuators, args.calibration) == \
+        ("emulated", 115200, None, None)
+
+
+# -- force -> goal position ---------------------------------------------------------------
+def test_a_constant_force_moves_the_virtual_legs_as_the_mass_damper_model_says(desc, geometry):
+    cfg = VirtualLegConfig(damping_n_s_per_m=5.0)
+    legs = VirtualLegs(desc, 0.001, cfg)
+    l0 = geometry.leg_lengths(geometry.home)
+    legs.reset(l0, geometry.home)
+    np.testing.assert_allclose(legs.gravity_n, legs.gravity_n[0], rtol=1e-6)  # symmetric
+    # tau = tau_g holds still ...
+    for _ in range(100):
+        legs.step(legs.gravity_n, None, True)
+    np.testing.assert_allclose(legs.lengths, l0, atol=1e-12)
+    # M_L l'' + b l' = f from rest: l(t) - l0 = f t / b - A^-1 (I - e^-At) f / b, A = b M_L^-1
+    f = np.array([0.02, -0.01, 0.0, 0.01, 0.0, -0.02])
+    b, t = cfg.damping_n_s_per_m, 0.010
+    for _ in range(10):
+        legs.step(legs.gravity_n + f, None, True)
+    a = b * np.linalg.inv(legs.mass)
+    expected = f * t / b - np.linalg.solve(a, (np.eye(6) - expm(-a * t)) @ f) / b
+    np.testing.assert_allclose(legs.lengths - l0, expected, rtol=1e-6, atol=1e-12)
+    # ... and settles at the terminal velocity f / b (whatever the coupling).
+    for _ in range(6000):  # 14 time constants of the heaviest mode (2.1 kg / 5 N s/m)
+        legs.step(legs.gravity_n + f, None, True)
+    np.testing.assert_allclose(legs.velocities, f / cfg.damping_n_s_per_m, rtol=1e-3, atol=1e-7)
+    # Zero force (forces off): the legs sag under the weight.
+    legs.reset(l0, geometry.home)
+    for _ in range(20):
+        legs.step(np.full(6, 5.0), None, False)
+    assert np.all(legs.lengths < l0)
+
+
+def test_the_virtual_legs_are_pulled_toward_the_measured_lengths(desc, geometry):
+    legs = VirtualLegs(desc, 0.001, VirtualLegConfig(correction_time_s=0.2))
+    l0 = geometry.leg_lengths(geometry.home)
+    legs.reset(l0, geometry.home)
+    for _ in range(200):  # one time constant, forces holding the weight
+        legs.step(legs.gravity_n, l0 + 0.001, True)
+    gap = (l0 + 0.001 - legs.lengths)[0]
+    assert 0.25e-3 < gap < 0.45e-3   # ~ e^-1 of 1 mm, less the small motion it induces
+
+
+def test_commanded_forces_go_out_as_goal_positions_and_goal_currents(device, desc):
+    device.reset()
+    tau = device.legs.gravity_n + 6.0        # net +6 N on every leg: extend
+    _steps(device, 40, tau)
+    lengths = device.read_leg_lengths()
+    assert np.all(lengths > device.geometry.leg_lengths(device.geometry.home) + 1e-4)
+    want = [c.counts(x) for c, x in zip(device.calibration, lengths)]
+    emu = device.hardware.bus
+    assert _wait(lambda: all(abs(a.peek(ir.GOAL_POSITION) - w) <= 40
+                             for a, w in zip(emu.actuators, want)))
+    current = mz.current_for_force_ma(abs(tau[0]) + 5.0)
+    assert [a.peek(ir.GOAL_CURRENT) for a in emu.actuators] == [current] * 6
+
+
+# -- rates --------------------------------------------------------------------------------
+def test_bus_rate_is_computed_from_baud_and_packets_and_enforced(device):
+    expected = cycle_timing(57600, 115200, CycleSpec(write_goal_current=True)).max_rate_hz
+    assert device.bus_rate_hz == pytest.approx(expected) == pytest.approx(29.3, abs=0.1)
+    device.reset()
+    packets0, t0 = device.hardware.bus.commands, time.perf_counter()
+    _steps(device, 600, device.legs.gravity_n)
+    wall = time.perf_counter() - t0
+    stats = device.stats()
+    assert device.time == pytest.approx(0.6)
+    assert wall >= 0.599                       # step() keeps the 1 ms wall-clock period
+    assert stats.loop_hz > 500
+    cycles = (device.hardware.bus.commands - packets0) / 8  # 2 sync writes + 6 loads
+    assert 0.7 * expected * wall <= cycles <= expected * wall + 2
+    with pytest.raises(InputError, match="bus rate"):
+        HardwareDevice(device.desc, "unused", "unused", HardwareConfig(bus_rate_hz=40.0))
+
+
+def test_a_faster_bus_allows_a_faster_cycle():
+    slow = cycle_timing(57600, 115200, CycleSpec(write_goal_current=True)).max_rate_hz
+    fast = cycle_timing(115200, 115200, CycleSpec(write_goal_current=True)).max_rate_hz
+    assert fast == pytest.approx(49.8, abs=0.1) and fast > 1.5 * slow
+
+
+def test_a_missed_deadline_streak_faults_then_forces_off(device):
+    device.reset()
+    for _ in range(25):
+        device.command_leg_forces(device.legs.gravity_n)
+        device.step()
+        time.sleep(0.004)                      # a loop 4 ms late every period
+    assert "missed 20 control deadlines" in device.fault
+    with pytest.raises(DeviceError, match="deadlines"):
+        device.read_leg_lengths()
+    emu = device.hardware.bus
+    assert _wait(lambda: all(a.peek(ir.FORCE_ON_OFF) == 0 for a in emu.actuators), 2.0)
+    assert device.forced_off_after_fault
+
+
+# -- faults through the haptic loop --------------------------------------------------------
+@pytest.mark.parametrize("port", ["bus", "sensor"])
+def test_a_vanished_port_puts_the_loop_in_the_safe_state_with_the_reason(device, desc, port):
+    loop = build_loop(device, desc, HapticConfig())
+    loop.reset()
+    samples = [loop.tick() for _ in range(100)]
+    assert samples[-1].safety_state == RUNNING
+    getattr(device.hardware, port).vanish()
+    samples = [loop.tick() for _ in range(800)]      # hold 0.5 s, then off
+    assert loop.safety.state == OFF
+    reason = loop.safety.events[0].reason
+    assert ("actuator bus" if port == "bus" else "F/T sensor") in reason
+    assert "serial port" in reason or "no frame" in reason
+    assert samples[-1].safety_state == OFF and not np.any(samples[-1].tau_command)
+
+
+# -- closed loop ----------------------------------------------------------------------------
+def test_closed_loop_hold_of_home_through_the_full_stack(device, desc):
+    loop = build_loop(device, desc, HapticConfig())
+    loop.reset()
+    samples = [loop.tick() for _ in range(1500)]
+    assert loop.safety.state == RUNNING, loop.safety.events
+    offsets = np.array([s.handle_offset for s in samples])
+    assert np.max(np.abs(offsets[:, :3])) < 0.5e-3     # the loop sees the handle at home
+    true_offset = device.true_pose() - loop.geometry.home
+    assert np.max(np.abs(true_offset[:3])) < 1e-3      # and the emulated platform is there
+    assert np.max(np.abs(true_offset[3:])) < 0.01
+    assert device.stats().loop_hz > 500
