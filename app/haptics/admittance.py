@@ -86,6 +86,8 @@ class Admittance:
             self._Ad[i], self._Bd[i] = E[:2, :2], E[:2, 2]
         self._home = self.geometry.home
         self._limits = np.array(c.limits)
+        self._rb = float(np.max(np.linalg.norm(self.geometry.platform_joints, axis=1)))
+        self._checked = None
         # Per-axis coefficients as plain floats: six scalar updates beat numpy calls here.
         self._coef = [(*self._Ad[i].ravel().tolist(), *self._Bd[i].tolist(),
                        float(self._B[i]), float(self._K[i]), float(self._M[i]), bool(on))
@@ -94,6 +96,7 @@ class Admittance:
     def reset(self) -> None:
         self.x = np.zeros(6)
         self.v = np.zeros(6)
+        self._checked = None
 
     def step(self, wrench_base: np.ndarray) -> Reference:
         """Advance one period under `wrench_base` (6,) held over it; return the reference."""
@@ -113,14 +116,39 @@ class Admittance:
             i = over[0]
             clamped = f"{AXES[i]} offset limited to +-{self.config.limits[i]:g} {UNITS[i]}"
             x = np.clip(x, -self._limits, self._limits)
-        reason = self.geometry.workspace_violation(self._home + x, self.config.workspace_margin)
-        if reason:
-            clamped = reason
-            x = self._clamp(x)
+        if not self._surely_reachable(x.tolist() if over else xs):
+            reason = self.geometry.workspace_violation(self._home + x,
+                                                       self.config.workspace_margin)
+            if reason:
+                clamped = reason
+                x = self._clamp(x)
+            else:
+                self._remember_margin(x)
         if clamped:
             v, acc = np.zeros(6), np.zeros(6)
         self.x, self.v = x, v
         return Reference(self._home + x, v, np.asarray(acc), clamped)
+
+    def _remember_margin(self, x: np.ndarray) -> None:
+        """Store how far the legs are from their limits at the reference x (just checked)."""
+        d = self.geometry.leg_lengths(self._home + x)
+        lo = self.geometry.min_length + self.config.workspace_margin
+        hi = self.geometry.max_length - self.config.workspace_margin
+        self._checked = (x.tolist(), float(min(d.min() - lo, hi - d.max())))
+
+    def _surely_reachable(self, xs: list[float]) -> bool:
+        """True when no leg can have reached its limit since the last full check.
+
+        A leg's length changes by at most |dp|_1 + r_b |dtheta|_1 (r_b: the largest
+        platform-joint radius), so a reference that moved less than the stored margin
+        needs no inverse kinematics; this spares the check on almost every tick.
+        """
+        if self._checked is None:
+            return False
+        ref, margin = self._checked
+        moved = (abs(xs[0] - ref[0]) + abs(xs[1] - ref[1]) + abs(xs[2] - ref[2])
+                 + self._rb * (abs(xs[3] - ref[3]) + abs(xs[4] - ref[4]) + abs(xs[5] - ref[5])))
+        return moved < margin
 
     def _clamp(self, x: np.ndarray) -> np.ndarray:
         """The point on the segment from the last reference to `x` at the workspace boundary."""
