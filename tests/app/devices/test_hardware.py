@@ -54,7 +54,7 @@ def test_open_checks_both_ports_and_configures_actuators_and_sensor(device):
     sensor = emu.sensor
     assert sensor.streaming and sensor.rate_hz == 333
     assert sensor.filter == (1, 5)                 # first-order low-pass, 100 Hz
-    assert np.any(sensor.bias != 0)                # tared: the handle's weight is the zero
+    assert _wait(lambda: np.any(sensor.bias != 0))  # tared (Set Bias has no reply)
 
 
 def test_a_missing_actuator_or_a_wrong_sensor_fails_the_open_naming_it(desc):
