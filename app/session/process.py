@@ -1,0 +1,300 @@
+"""The session engine in its own process, paced at 1 kHz; snapshots out, commands in.
+
+    main process (viser, 30 Hz UI)              engine process (spawned)
+    EngineProcess.send("start")   -- Queue -->  dispatch(engine, {"cmd": "start"})
+    EngineProcess.latest()  <-- shared memory --  snapshot + timing, ~30 Hz
+
+Why a process: in one process the GIL lets viser's setters push the 1 kHz
+loop's period p99 to about 5 ms (notes/viser-ui-and-browser-tests.md §12).
+The snapshot channel is a seqlock over `multiprocessing.shared_memory`: the
+writer never blocks on a slow reader (latest wins), the reader retries a torn
+read. The simulated device is paced to absolute deadlines (sleep, then a short
+spin); hardware devices pace themselves in `step()`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import multiprocessing as mp
+import pickle
+import queue
+import signal
+import struct
+import time
+from dataclasses import dataclass
+from multiprocessing import shared_memory
+
+import numpy as np
+
+from app.errors import InputError
+
+HEADER = struct.Struct("<QQ")      # sequence number (odd while writing), payload length [B]
+CHANNEL_BYTES = 4 << 20
+SPIN_S = 0.0002                    # spin the last 0.2 ms before a deadline (sleep overshoots)
+MAX_LAG_S = 0.05                   # further behind than this: drop the missed deadlines
+WINDOW = 1000                      # ticks in the timing statistics (1 s at 1 kHz)
+
+
+@dataclass(frozen=True)
+class EngineSpec:
+    """What the engine process builds: world (shipped name or file), device kind and options,
+    an optional scenario file, seed, snapshot rate [Hz]."""
+
+    world: str = "thesis-course"
+    device: str = "sim"
+    device_options: tuple[tuple[str, object], ...] = ()   # open_device keyword arguments
+    scenario: str | None = None
+    seed: int = 0
+    publish_hz: float = 30.0
+
+
+def build_engine(spec: EngineSpec, device=None):
+    """A `SessionEngine` for `spec` (re-using `device` when given, e.g. on a world change)."""
+    from app.device_file import DeviceDescription
+    from app.devices.factory import open_device
+    from app.session.engine import SessionEngine
+    from app.teleop.world_file import load_world
+
+    desc = DeviceDescription.default()
+    if device is None:
+        device = open_device(spec.device, desc, seed=spec.seed, **dict(spec.device_options))
+    engine = SessionEngine(device, desc, load_world(spec.world), seed=spec.seed)
+    if spec.scenario:
+        engine.set_operator(scenario_operator(spec.scenario))
+    return engine
+
+
+def scenario_operator(path: str):
+    """The scripted operator of a scenario file (`app.session.scenario`)."""
+    try:
+        from app.session import scenario as scenario_module
+    except ImportError:
+        raise InputError("scenario files need app.session.scenario (not installed)") from None
+    scenario = scenario_module.load_scenario(path)
+    operator = getattr(scenario_module, "build_operator", None)
+    if operator is not None:
+        return operator(scenario)
+    return scenario_module.build_engine(scenario).operator
+
+
+def dispatch(engine, msg: dict, spec: EngineSpec):
+    """Apply one command dict to `engine`; returns the engine (a new one for `set_world`).
+
+    Bad commands become an `error: ...` event in the snapshot, never a crash.
+    """
+    from app.control.faults import PRESETS as FAULT_PRESETS
+
+    cmd, args = msg.get("cmd"), {k: v for k, v in msg.items() if k != "cmd"}
+    try:
+        if cmd == "set_world":
+            engine.device.forces_off()
+            return build_engine(dataclasses.replace(spec, world=args["name"], scenario=None),
+                                device=engine.device)
+        if cmd == "inject_faults":
+            engine.inject_faults(FAULT_PRESETS[args["preset"]])
+        elif cmd == "load_scenario":
+            engine.reset()
+            engine.set_operator(scenario_operator(args["path"]))
+        elif cmd == "set_hand_target":
+            engine.set_hand_target(tuple(args["offset"]))
+        elif cmd in ("start", "pause", "reset", "estop", "set_controller", "set_leg_fault",
+                     "clear_faults", "set_feedback", "release_hand", "set_operator"):
+            getattr(engine, cmd)(**args)
+        else:
+            raise InputError(f"unknown command {cmd!r}")
+    except (InputError, KeyError, TypeError, ValueError) as exc:
+        engine.events.append(f"error: {cmd}: {exc}")
+    return engine
+
+
+class SnapshotChannel:
+    """Latest-wins shared-memory slot for one pickled object (a seqlock)."""
+
+    def __init__(self, name: str | None = None, size: int = CHANNEL_BYTES) -> None:
+        self.shm = shared_memory.SharedMemory(name=name, create=name is None, size=size)
+        self.owner = name is None
+        self.name = self.shm.name
+        self._seq = 0
+        self._last_read = 0
+        if self.owner:
+            HEADER.pack_into(self.shm.buf, 0, 0, 0)
+
+    def write(self, obj) -> None:
+        data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+        if len(data) > self.shm.size - HEADER.size:
+            return   # never expected: a path of 60 000 points; skip rather than corrupt
+        buf = self.shm.buf
+        self._seq += 1
+        HEADER.pack_into(buf, 0, self._seq, 0)                     # odd: writing
+        buf[HEADER.size:HEADER.size + len(data)] = data
+        self._seq += 1
+        HEADER.pack_into(buf, 0, self._seq, len(data))
+
+    def read(self):
+        """The newest object not read yet, or None."""
+        buf = self.shm.buf
+        for _ in range(100):
+            seq, n = HEADER.unpack_from(buf, 0)
+            if seq == self._last_read or seq == 0:
+                return None
+            if seq % 2:
+                time.sleep(0.0001)
+                continue
+            data = bytes(buf[HEADER.size:HEADER.size + n])
+            if HEADER.unpack_from(buf, 0)[0] == seq:
+                self._last_read = seq
+                return pickle.loads(data)
+        return None
+
+    def close(self) -> None:
+        self.shm.close()
+        if self.owner:
+            self.shm.unlink()
+
+
+class LoopTimer:
+    """Tick durations and start-to-start periods over the last `WINDOW` ticks [s]."""
+
+    def __init__(self) -> None:
+        self.durations = np.zeros(WINDOW)
+        self.periods = np.zeros(WINDOW)
+        self.n = 0
+        self.overruns = 0
+        self._prev: float | None = None
+
+    def record(self, t_start: float, t_end: float) -> None:
+        i = self.n % WINDOW
+        self.durations[i] = t_end - t_start
+        self.periods[i] = t_start - self._prev if self._prev is not None else 0.0
+        self._prev = t_start
+        self.n += 1
+
+    def stats(self) -> dict:
+        k = min(self.n, WINDOW)
+        if k < 2:
+            return {"loop_rate_hz": 0.0, "tick_p50_ms": 0.0, "tick_p99_ms": 0.0,
+                    "period_p99_ms": 0.0, "period_max_ms": 0.0, "overruns": self.overruns}
+        d, p = self.durations[:k], self.periods[:k]
+        p = p[p > 0]
+        p50, p99 = np.percentile(d, (50, 99)) * 1e3
+        return {"loop_rate_hz": float(1.0 / p.mean()) if len(p) else 0.0,
+                "tick_p50_ms": float(p50), "tick_p99_ms": float(p99),
+                "period_p99_ms": float(np.percentile(p, 99) * 1e3) if len(p) else 0.0,
+                "period_max_ms": float(p.max() * 1e3) if len(p) else 0.0,
+                "overruns": self.overruns}
+
+
+def publish(channel: SnapshotChannel, engine, timer: LoopTimer) -> None:
+    stats = timer.stats()
+    snap = dataclasses.replace(engine.snapshot(), loop_rate_hz=stats["loop_rate_hz"],
+                               tick_p50_ms=stats["tick_p50_ms"],
+                               tick_p99_ms=stats["tick_p99_ms"])
+    channel.write((snap, stats))
+
+
+def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
+    """The engine process: build, then tick at the device period until `stop` or "quit"."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # the main process orders the shutdown
+    channel = SnapshotChannel(shm_name)
+    try:
+        engine = build_engine(spec)
+    except InputError as exc:
+        channel.write(("error", str(exc)))
+        ready.set()
+        channel.close()
+        return
+    paced = spec.device == "sim"
+    period = engine.device.period
+    every = max(1, int(round(1.0 / (spec.publish_hz * period))))
+    timer = LoopTimer()
+    publish(channel, engine, timer)
+    ready.set()
+    deadline = time.perf_counter()
+    try:
+        while not stop.is_set():
+            while True:
+                try:
+                    msg = commands.get_nowait()
+                except queue.Empty:
+                    break
+                if msg.get("cmd") == "quit":
+                    stop.set()
+                    break
+                engine = dispatch(engine, msg, spec)
+            t0 = time.perf_counter()
+            engine.step()
+            timer.record(t0, time.perf_counter())
+            if timer.n % every == 0:
+                publish(channel, engine, timer)
+            if not paced:
+                continue
+            deadline += period
+            now = time.perf_counter()
+            if now - deadline > MAX_LAG_S:
+                timer.overruns += 1
+                deadline = now
+            elif deadline - now > SPIN_S:
+                time.sleep(deadline - now - SPIN_S)
+            while time.perf_counter() < deadline:
+                pass
+    finally:
+        engine.estop("engine process stopping")
+        publish(channel, engine, timer)
+        engine.device.close()
+        channel.close()
+
+
+class EngineProcess:
+    """Handle on the engine process, used by the main (UI) process.
+
+    `send(cmd, **args)` queues a command; `latest()` returns (Snapshot, timing dict)
+    when a new one arrived, else None; `shutdown()` e-stops, stops and joins.
+    """
+
+    def __init__(self, spec: EngineSpec = EngineSpec(), timeout_s: float = 60.0) -> None:
+        ctx = mp.get_context("spawn")
+        self.spec = spec
+        self.channel = SnapshotChannel()
+        self.commands = ctx.Queue()
+        self._stop, ready = ctx.Event(), ctx.Event()
+        self.process = ctx.Process(target=serve, name="haptic-engine", daemon=True,
+                                   args=(spec, self.commands, self.channel.name, self._stop,
+                                         ready))
+        self.process.start()
+        if not ready.wait(timeout_s):
+            self.shutdown()
+            raise RuntimeError("engine process did not start")
+        first = self.channel.read()
+        if isinstance(first, tuple) and first[0] == "error":
+            self.shutdown()
+            raise InputError(first[1])
+        self.current = first
+
+    def send(self, cmd: str, **args) -> None:
+        if self.process.is_alive():
+            self.commands.put({"cmd": cmd, **args})
+
+    def latest(self):
+        got = self.channel.read()
+        if got is not None:
+            self.current = got
+        return got
+
+    @property
+    def alive(self) -> bool:
+        return self.process.is_alive()
+
+    def shutdown(self, timeout_s: float = 5.0) -> None:
+        """Device to its safe state first (e-stop), then stop the loop, then close."""
+        if self.process.is_alive():
+            self.send("estop", reason="shutdown")
+            time.sleep(0.05)
+            self.send("quit")
+            self._stop.set()
+            self.process.join(timeout_s)
+            if self.process.is_alive():
+                self.process.terminate()
+                self.process.join(1.0)
+        self.commands.close()
+        self.commands.join_thread()
+        self.channel.close()
