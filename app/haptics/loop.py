@@ -86,6 +86,7 @@ class HapticLoop:
         self._lengths = None
         self._leg_velocity = np.zeros(6)
         self._jacobian = None
+        self.hand_wrench_applied = _ZERO6  # what the simulated hand pushed with last tick
 
     # -- start ------------------------------------------------------------------
     def reset(self, pose=None) -> None:
@@ -218,7 +219,10 @@ class HapticLoop:
                     offset = self._pose - self.geometry.home
                     wrench = self.operator.hand_wrench(t, offset, self._velocity)
                 w = _ZERO6 if wrench is None else wrench
-                device.apply_handle_wrench(w if np.all(np.isfinite(w)) else _ZERO6)
+                if not math.isfinite(sum(w.tolist())):
+                    w = _ZERO6
+                device.apply_handle_wrench(w)
+                self.hand_wrench_applied = w
             device.step()
         except (HapticTeleopError, RuntimeError) as exc:
             self.safety.trip(t, f"device failed: {exc}")

@@ -69,6 +69,8 @@ class SessionEngine:
         self.mission = Mission.for_world(world, self.feedback.config.influence_distance_m)
         self.world_ticks = max(1, int(round(world_period / device.period)))
         self.events: list[str] = []
+        self.gains_preset = "simulation"
+        self.scenario = None  # the Scenario it was built from, when it was
         self.on_tick: Callable | None = None
         self.reset()
 
@@ -117,13 +119,13 @@ class SessionEngine:
         controller = build_controller(self.desc, self.haptic, self.device.period)
         controller.reset(self.loop.last.pose if self.loop.last else self.loop.geometry.home)
         self.loop.controller = controller
-        self._gains_preset = preset or getattr(self, "_gains_preset", "simulation")
-        self.events.append(f"controller {DISPLAY_NAMES[name]} ({self._gains_preset})")
+        self.gains_preset = preset or self.gains_preset
+        self.events.append(f"controller {DISPLAY_NAMES[name]} ({self.gains_preset})")
 
     def inject_faults(self, faults: FaultSet, start: float | None = None) -> None:
         """Apply a fault set from `start` [s] (default now); legs keep their own signals."""
         start = self.loop.t if start is None else start
-        self.loop.faults = faults_from(faults, start) if start is not None else faults
+        self.loop.faults = faults_from(faults, start)
         self.events.append(f"faults {faults.name} from {start:.2f} s")
 
     def set_leg_fault(self, leg: int, rho: float, bias: float) -> None:
@@ -230,7 +232,7 @@ class SessionEngine:
         return Snapshot(
             t=self.t, state=self.state, status=status,
             controller=DISPLAY_NAMES[self.haptic.controller],
-            gains_preset=getattr(self, "_gains_preset", "simulation"),
+            gains_preset=self.gains_preset,
             pose=s.pose, reference=s.reference.pose, tracking_error=s.tracking_error,
             handle_xy=s.handle_offset[:2].copy(), wrench_hand=s.wrench_hand,
             wrench_sensor=s.wrench_sensor, feedback_force=self._feedback_force.copy(),

@@ -1,0 +1,74 @@
+"""Build a `SessionEngine` from a validated `Scenario`."""
+
+from __future__ import annotations
+
+from app.device import HapticDevice
+from app.device_file import DeviceDescription
+from app.devices.factory import DEFAULT_BAUD, open_device
+from app.haptics.stack import HapticConfig
+from app.session.engine import SessionEngine, faults_from
+from app.session.operators import ReplayOperator
+from app.session.scenario import Scenario
+from app.teleop.feedback import FeedbackConfig
+from app.teleop.mapping import HandleMapping
+from app.teleop.pilot import Pilot, PilotConfig
+from app.teleop.pilot_operator import PilotOperator
+from app.teleop.world_file import load_world
+
+
+def description_of(scenario: Scenario) -> DeviceDescription:
+    file = scenario.device.file
+    return DeviceDescription.from_file(file) if file else DeviceDescription.default()
+
+
+def open_scenario_device(scenario: Scenario, desc: DeviceDescription) -> HapticDevice:
+    d = scenario.device
+    if d.backend == "sim" and d.leg_noise_counts:
+        from app.devices.simulated import SimulatedDevice
+
+        return SimulatedDevice(desc, seed=_seed(scenario), leg_noise_counts=d.leg_noise_counts)
+    return open_device(d.backend, desc, seed=_seed(scenario), actuators_port=d.actuators,
+                       ft_port=d.ft, baud=d.baud or DEFAULT_BAUD, calibration=d.calibration)
+
+
+def _seed(scenario: Scenario) -> int:
+    return scenario.seed if scenario.device.seed is None else scenario.device.seed
+
+
+def make_operator(scenario: Scenario, world, mapping: HandleMapping, period: float,
+                  admittance_k: float):
+    op = scenario.operator
+    if op.type == "pilot":
+        return PilotOperator(Pilot(world, PilotConfig(careful=op.careful), mapping),
+                             admittance_stiffness=admittance_k)
+    if op.type == "profile":
+        from app.haptics.operators import ForceProfile
+
+        return ForceProfile(op.wrench)
+    if op.type == "replay":
+        return ReplayOperator.load(op.session)
+    return None
+
+
+def build_engine(scenario: Scenario, device: HapticDevice | None = None) -> SessionEngine:
+    """The session a scenario describes (opening its device unless one is given)."""
+    desc = description_of(scenario)
+    world = load_world(scenario.world)
+    mapping = HandleMapping(travel_x_m=scenario.travel, travel_y_m=scenario.travel,
+                            dead_zone=scenario.dead_zone, expo=scenario.expo)
+    faults = scenario.faults
+    if scenario.fault_start is not None:
+        faults = faults_from(faults, scenario.fault_start)
+    haptic = HapticConfig(controller=scenario.controller, gains=scenario.gains, faults=faults,
+                          disturbance=scenario.disturbance)
+    feedback = FeedbackConfig(enabled=scenario.feedback_enabled,
+                              max_force_n=scenario.feedback_max_force,
+                              influence_distance_m=scenario.influence_distance)
+    device = device or open_scenario_device(scenario, desc)
+    operator = make_operator(scenario, world, mapping, device.period,
+                             haptic.admittance.stiffness[0])
+    engine = SessionEngine(device, desc, world, haptic, mapping, feedback, operator,
+                           seed=scenario.seed, feedback_gain=scenario.feedback_gain)
+    engine.gains_preset = scenario.gains_preset
+    engine.scenario = scenario
+    return engine

@@ -1,0 +1,104 @@
+"""Session commands: `run SCENARIO --out DIR`, `scenarios`, `playback DIR`."""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+from pathlib import Path
+
+from app.errors import InputError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="run a scenario headless (as fast as possible) and write "
+                       "metrics, time series, plots and a .viser recording")
+    p.add_argument("scenario", help="scenario file, or a shipped scenario's name "
+                   "(haptic-teleop scenarios)")
+    p.add_argument("--out", metavar="DIR", required=True, help="output directory")
+    p.add_argument("--seed", type=int, default=None, help="override [run] seed")
+    p.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="override [run] duration [s]")
+    p.add_argument("--no-viser", action="store_true", help="skip the .viser recording")
+    p.set_defaults(func=_run)
+
+    p = sub.add_parser("scenarios", help="list the shipped scenarios")
+    p.set_defaults(func=_list)
+
+    p = sub.add_parser("playback", help="serve a run's session.viser for the browser")
+    p.add_argument("dir", help="a run's output directory (with session.viser)")
+    p.add_argument("--port", type=int, default=8081)
+    p.set_defaults(func=_playback)
+
+
+def _progress(t: float, duration: float) -> None:
+    done = int(round(30 * min(t / duration, 1.0)))
+    sys.stderr.write(f"\r  [{'#' * done}{'.' * (30 - done)}] {t:6.1f} / {duration:g} s")
+    sys.stderr.flush()
+
+
+def _run(args) -> int:
+    from app.session.headless import run_scenario
+    from app.session.scenario import load_scenario, with_overrides
+
+    scenario = load_scenario(args.scenario)
+    changes = {}
+    if args.seed is not None:
+        if args.seed < 0:
+            raise InputError(f"--seed: must be >= 0, got {args.seed}")
+        changes["seed"] = args.seed
+    if args.duration is not None:
+        if not args.duration > 0:
+            raise InputError(f"--duration: must be > 0, got {args.duration:g}")
+        changes["duration"] = args.duration
+    if args.no_viser:
+        changes["record_viser"] = False
+    scenario = with_overrides(scenario, **changes)
+    out = Path(args.out)
+    print(f"{scenario.name}: {scenario.controller}, faults {scenario.faults.name}, world "
+          f"{scenario.world}, operator {scenario.operator.type}, up to {scenario.duration:g} s",
+          flush=True)
+    metrics = run_scenario(scenario, out, progress=_progress)
+    sys.stderr.write("\n")
+    done = "reached the goal" if metrics["completed"] else "did not reach the goal"
+    print(f"{done} in {metrics['duration_s']:.1f} s; collisions {metrics['collisions']}; "
+          f"min clearance {metrics['min_clearance_m'] or float('nan'):.3f} m; "
+          f"realtime factor {metrics['realtime_factor']:.1f}; outcome {metrics['outcome']}")
+    print(f"wrote {out}/metrics.json, timeseries.csv, operator.npz, teleop.png, path.png"
+          + (", session.viser" if scenario.record_viser else ""))
+    return 0
+
+
+def _list(args) -> int:
+    from app.session.scenario import load_scenario, shipped_scenarios
+
+    for name in shipped_scenarios():
+        s = load_scenario(name)
+        print(f"{name:28s} {s.controller:18s} faults {s.faults.name:10s} world {s.world:16s} "
+              f"operator {s.operator.type}")
+    return 0
+
+
+def _playback(args) -> int:
+    """Serve viser's client next to the recording: open the printed URL to play it."""
+    import functools
+    import http.server
+    import shutil
+    import tempfile
+    from importlib import resources
+
+    folder = Path(args.dir)
+    rec = folder / "session.viser"
+    if not rec.is_file():
+        raise InputError(f"{rec}: no recording here (run with `haptic-teleop run ... --out DIR`)")
+    site = Path(tempfile.mkdtemp(prefix="haptic-teleop-playback-"))
+    client = resources.files("viser") / "client" / "build" / "index.html"
+    with resources.as_file(client) as index:
+        shutil.copy(index, site / "index.html")
+    shutil.copy(rec, site / "session.viser")
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(site))
+    with http.server.ThreadingHTTPServer(("127.0.0.1", args.port), handler) as httpd:
+        print(f"playback: http://127.0.0.1:{args.port}/index.html?playbackPath=session.viser "
+              "(Ctrl-C to stop)", flush=True)
+        with contextlib.suppress(KeyboardInterrupt):
+            httpd.serve_forever()
+    return 0

@@ -1,0 +1,248 @@
+"""Scenario files: a whole session in one TOML file, validated once, then built.
+
+    name = "thesis-teleop"
+    [device]      backend = "sim" | "emulated" | "real"; file = "device.toml";
+                  seed = 0; leg_noise_counts = 0; actuators, ft, baud, calibration (real)
+    [controller]  name = "proposed"; preset = "simulation"; [controller.overrides] k2 = ...
+    [faults]      preset = "haptic" | file = "faults.toml"; start = 10.0; disturbance = false
+    [world]       name = "thesis-course" | path = "my-world.toml"
+    [operator]    type = "pilot" (careful = true) | "profile" (csv = "w.csv" or
+                  [[operator.signal]]) | "replay" (session = "out/run1") | "none"
+    [feedback]    enabled = true; gain = 1.0; max_force = 10.0; influence_distance = 0.5
+    [mapping]     travel = 0.010; dead_zone = 0.1; expo = 1.0
+    [run]         duration = 200.0; seed = 0; stop_at_goal = true; record_viser = true
+
+Every table is optional except what a choice needs; unknown keys and bad values
+are `InputError`s that name the file and the key. Relative paths are relative to
+the scenario file. Shipped scenarios: `app/data/scenarios/*.toml`, by name.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from app.config import Table, load_toml
+from app.control.controllers import CONTROLLERS
+from app.control.faults import NO_FAULTS, FaultSet, load_faults
+from app.control.faults import PRESETS as FAULT_PRESETS
+from app.control.gains import PRESETS as GAIN_PRESETS
+from app.control.gains import Gains, parse_controller_table
+from app.errors import InputError
+from app.haptics.signals import (
+    WRENCH_COLUMNS,
+    BandLimitedRandom,
+    Channels,
+    Constant,
+    Ramp,
+    Sine,
+    Step,
+    read_csv_channels,
+)
+
+OPERATOR_TYPES = ("pilot", "profile", "replay", "none")
+BACKENDS = ("sim", "emulated", "real")
+SIGNAL_KINDS = ("constant", "step", "ramp", "sine", "random")
+
+
+@dataclass(frozen=True)
+class DeviceChoice:
+    backend: str = "sim"
+    file: str | None = None
+    seed: int | None = None          # default: the run's seed
+    leg_noise_counts: float = 0.0
+    actuators: str | None = None
+    ft: str | None = None
+    baud: int | None = None
+    calibration: str | None = None
+
+
+@dataclass(frozen=True)
+class OperatorChoice:
+    type: str = "none"
+    careful: bool = True
+    wrench: Channels | None = None   # profile
+    session: str | None = None       # replay: a session directory or operator.npz
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str = "interactive"
+    source: str = "<default>"
+    device: DeviceChoice = DeviceChoice()
+    controller: str = "proposed"
+    gains_preset: str = "simulation"
+    gains: Gains = field(default_factory=lambda: GAIN_PRESETS["simulation"])
+    faults: FaultSet = NO_FAULTS
+    fault_start: float | None = None
+    disturbance: bool = False
+    world: str = "thesis-course"
+    operator: OperatorChoice = OperatorChoice()
+    feedback_enabled: bool = True
+    feedback_gain: float = 1.0
+    feedback_max_force: float = 10.0
+    influence_distance: float = 0.5
+    travel: float = 0.010
+    dead_zone: float = 0.10
+    expo: float = 1.0
+    duration: float = 200.0
+    seed: int = 0
+    stop_at_goal: bool = True
+    record_viser: bool = True
+
+
+def default_scenario() -> Scenario:
+    """What `haptic-teleop` with no arguments runs: the thesis world, a live hand."""
+    return Scenario()
+
+
+def shipped_scenarios() -> list[str]:
+    folder = resources.files("app") / "data" / "scenarios"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def scenario_path(name_or_path: str | Path) -> Path:
+    text = str(name_or_path)
+    if text in shipped_scenarios() and not Path(text).exists():
+        with resources.as_file(resources.files("app") / "data" / "scenarios" / f"{text}.toml") as p:
+            return Path(p)
+    return Path(text)
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """A shipped scenario by name, or a scenario file; `InputError` on any bad key or value."""
+    path = scenario_path(name_or_path)
+    return parse_scenario(load_toml(path), base=path.parent)
+
+
+def _path(table: Table, key: str, base: Path) -> str | None:
+    value = table.string(key, None)
+    if value is None:
+        return None
+    p = Path(value)
+    return str(p if p.is_absolute() else base / p)
+
+
+def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
+    out: dict = {"name": doc.string("name", "scenario"), "source": doc.source}
+    doc.string("description", "")
+
+    t = doc.table("device", {})
+    out["device"] = DeviceChoice(
+        backend=t.string("backend", "sim", choices=BACKENDS), file=_path(t, "file", base),
+        seed=t.integer("seed", None, min=0), leg_noise_counts=t.number("leg_noise_counts", 0.0,
+                                                                      min=0.0),
+        actuators=t.string("actuators", None), ft=t.string("ft", None),
+        baud=t.integer("baud", None, min=1200), calibration=_path(t, "calibration", base))
+    t.finish()
+
+    if "controller" in doc:
+        t = doc.table("controller")
+        out["gains_preset"] = t.data.get("preset", "simulation")
+        choice = parse_controller_table(t, tuple(CONTROLLERS))
+        out["controller"], out["gains"] = choice.name, choice.gains
+
+    t = doc.table("faults", {})
+    preset = t.string("preset", None, choices=tuple(FAULT_PRESETS))
+    file = _path(t, "file", base)
+    if preset and file:
+        raise t.error("file", "give either preset or file, not both")
+    out["faults"] = load_faults(file) if file else FAULT_PRESETS[preset or "none"]
+    out["fault_start"] = t.number("start", None, min=0.0)
+    out["disturbance"] = t.boolean("disturbance", False)
+    t.finish()
+
+    t = doc.table("world", {})
+    name, path = t.string("name", None), _path(t, "path", base)
+    if name and path:
+        raise t.error("path", "give either name or path, not both")
+    out["world"] = path or name or "thesis-course"
+    t.finish()
+
+    out["operator"] = _operator(doc.table("operator", {}), base)
+
+    t = doc.table("feedback", {})
+    out["feedback_enabled"] = t.boolean("enabled", True)
+    out["feedback_gain"] = t.number("gain", 1.0, min=0.0)
+    out["feedback_max_force"] = t.number("max_force", 10.0, positive=True)
+    out["influence_distance"] = t.number("influence_distance", 0.5, positive=True)
+    t.finish()
+
+    t = doc.table("mapping", {})
+    out["travel"] = t.number("travel", 0.010, positive=True, max=0.03)
+    out["dead_zone"] = t.number("dead_zone", 0.10, min=0.0, max=0.9)
+    out["expo"] = t.number("expo", 1.0, min=1.0, max=5.0)
+    t.finish()
+
+    t = doc.table("run", {})
+    out["duration"] = t.number("duration", 200.0, positive=True)
+    out["seed"] = t.integer("seed", 0, min=0)
+    out["stop_at_goal"] = t.boolean("stop_at_goal", True)
+    out["record_viser"] = t.boolean("record_viser", True)
+    t.finish()
+    doc.finish()
+    return Scenario(**out)
+
+
+def _operator(t: Table, base: Path) -> OperatorChoice:
+    kind = t.string("type", "none", choices=OPERATOR_TYPES)
+    if kind == "pilot":
+        choice = OperatorChoice("pilot", careful=t.boolean("careful", True))
+    elif kind == "profile":
+        csv = _path(t, "csv", base)
+        signals = t.tables("signal")
+        if csv and signals:
+            raise t.error("signal", "give either csv or [[operator.signal]] tables, not both")
+        if not csv and not signals:
+            raise t.error("csv", "a profile needs csv = \"file.csv\" or [[operator.signal]] tables")
+        wrench = read_csv_channels(csv) if csv else _signals(signals)
+        choice = OperatorChoice("profile", wrench=wrench)
+    elif kind == "replay":
+        session = _path(t, "session", base)
+        if session is None:
+            raise t.error("session", "missing (required): the recorded session's directory")
+        choice = OperatorChoice("replay", session=session)
+    else:
+        choice = OperatorChoice("none")
+    t.finish()
+    return choice
+
+
+def _signals(tables: list[Table]) -> Channels:
+    channels: list = [Constant()] * 6
+    for s in tables:
+        axis = s.string("axis", choices=WRENCH_COLUMNS)
+        kind = s.string("kind", choices=SIGNAL_KINDS)
+        if kind == "constant":
+            sig = Constant(s.number("amplitude"))
+        elif kind == "step":
+            sig = Step(s.number("amplitude"), s.number("t0", 0.0, min=0.0),
+                       s.number("t1", float("inf"), min=0.0))
+        elif kind == "ramp":
+            t0, t1 = s.number("t0", 0.0, min=0.0), s.number("t1")
+            if t1 <= t0:
+                raise s.error("t1", f"must be after t0 = {t0:g} s, got {t1:g}")
+            sig = Ramp(s.number("amplitude"), t0, t1)
+        elif kind == "sine":
+            sig = Sine(s.number("amplitude"), s.number("frequency", positive=True),
+                       s.number("phase", 0.0), s.number("t0", 0.0, min=0.0))
+        else:
+            sig = BandLimitedRandom(s.number("std", positive=True),
+                                    s.number("bandwidth", positive=True),
+                                    s.integer("seed", 0, min=0), t0=s.number("t0", 0.0, min=0.0))
+        s.finish()
+        i = WRENCH_COLUMNS.index(axis)
+        if not isinstance(channels[i], Constant) or channels[i].level:
+            raise s.error("axis", f"axis {axis} already has a signal")
+        channels[i] = sig
+    return Channels(tuple(channels))
+
+
+def with_overrides(scenario: Scenario, **changes) -> Scenario:
+    """A copy with `changes` (for the CLI's --seed, --duration and the UI)."""
+    try:
+        return dataclasses.replace(scenario, **changes)
+    except TypeError as exc:
+        raise InputError(f"scenario: {exc}") from None
