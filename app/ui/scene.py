@@ -1,0 +1,258 @@
+"""The 3D scene: the Stewart device at true size and the 2D world laid on the ground beside it.
+
+Scene frame: z up [m]. The device's base frame is the scene origin. The world
+is drawn at `WORLD_SCALE` with its x axis along the scene's x axis, so a push
+of the handle forward (+x) drives the robot (starting at yaw 0) to the right
+on screen in both views. `SceneView.update(snapshot)` writes only what
+changed, in one `server.atomic()` block; it is used live by the UI and by the
+headless recorder (`app.session.recording`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import viser
+import viser.transforms as vtf
+
+from app.kinematics import StewartGeometry, rotation
+from sim.world import Box, Cylinder, Wall, WorldSpec
+
+WORLD_SCALE = 0.1                  # scene metres per world metre
+WORLD_GAP_M = 0.25                 # from the device's base centre to the world's left edge
+OBSTACLE_HEIGHT_M = 0.3            # drawn height of obstacles (world metres)
+ROBOT_RADIUS_M = 0.105
+FORCE_SCALE_M_PER_N = 0.01         # arrow length per newton
+MIN_ARROW_N = 0.05                 # hide smaller forces (a zero arrow still shows its head)
+SENSOR_RADIUS_M, HANDLE_RADIUS_M, HANDLE_LENGTH_M = 0.04, 0.012, 0.07
+
+LEG_COLD = np.array([70, 130, 220], float)
+LEG_HOT = np.array([230, 40, 40], float)
+FAULT_COLOUR = (255, 150, 0)
+
+
+def leg_colours(tau: np.ndarray, limit: float) -> np.ndarray:
+    """(6, 3) uint8 colours, blue at no force to red at the leg-force limit [N]."""
+    u = np.clip(np.abs(np.asarray(tau, float)) / max(limit, 1e-9), 0.0, 1.0)[:, None]
+    return (LEG_COLD + u * (LEG_HOT - LEG_COLD)).astype(np.uint8)
+
+
+def world_origin(spec: WorldSpec) -> np.ndarray:
+    """Scene position of the world frame's origin (its lower-left corner) [m]."""
+    return np.array([WORLD_GAP_M, -0.5 * spec.size[1] * WORLD_SCALE, 0.0])
+
+
+def camera_presets(spec: WorldSpec) -> dict[str, tuple[tuple, tuple]]:
+    """name -> (camera position, look-at) in the scene frame [m]."""
+    c = world_origin(spec) + 0.5 * WORLD_SCALE * np.array([*spec.size, 0.0])
+    span = WORLD_SCALE * max(spec.size)
+    mid = 0.5 * c
+    return {
+        "Overview": (tuple(mid + (0.0, -0.9 - span, 0.7 + 0.5 * span)), tuple(mid)),
+        "Device": ((0.45, -0.45, 0.5), (0.0, 0.0, 0.22)),
+        "World": (tuple(c + (0.0, -0.05 * span, 1.4 * span)), tuple(c)),
+    }
+
+
+def _yaw_wxyz(yaw: float) -> np.ndarray:
+    return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+
+
+class SceneView:
+    """Handles for everything drawn; `update(snapshot)` moves them."""
+
+    def __init__(self, server: viser.ViserServer, desc, world_spec: WorldSpec) -> None:
+        self.server, self.desc = server, desc
+        self.geometry = StewartGeometry.from_description(desc)
+        sc = server.scene
+        sc.set_up_direction("+z")
+        self._add_device(sc)
+        self.world_nodes: list = []
+        self.set_world(world_spec)
+        self._last: dict = {}
+
+    # -- the device -------------------------------------------------------------------
+    def _add_device(self, sc) -> None:
+        a, b = self.geometry.base_joints, self.geometry.platform_joints
+        sc.add_grid("/device/grid", width=0.4, height=0.4, cell_size=0.05, section_size=0.2,
+                    position=(0.0, 0.0, -0.001))
+        sc.add_mesh_simple("/device/base", *_plate(a, 0.012), color=(90, 90, 100),
+                           position=(0.0, 0.0, -0.012))
+        home = self.geometry.home
+        self.platform = sc.add_frame("/device/platform", show_axes=False, position=home[:3])
+        sc.add_mesh_simple("/device/platform/plate", *_plate(b, 0.008), color=(150, 150, 160))
+        sensor_h = self.desc.sensor.height
+        sc.add_cylinder("/device/platform/sensor", radius=SENSOR_RADIUS_M, height=sensor_h,
+                        color=(60, 60, 60), position=(0.0, 0.0, 0.008 + sensor_h / 2),
+                        wxyz=vtf.SO3.from_x_radians(np.pi / 2).wxyz)
+        self.handle_base_z = 0.008 + sensor_h
+        sc.add_cylinder("/device/platform/handle", radius=HANDLE_RADIUS_M,
+                        height=HANDLE_LENGTH_M, color=(20, 20, 20),
+                        position=(0.0, 0.0, self.handle_base_z + HANDLE_LENGTH_M / 2),
+                        wxyz=vtf.SO3.from_x_radians(np.pi / 2).wxyz)
+        self.legs = sc.add_line_segments("/device/legs", points=self._leg_points(home),
+                                         colors=np.tile(LEG_COLD.astype(np.uint8), (6, 2, 1)),
+                                         thickness=0.012, thickness_units="world")
+        self.fault_marks = sc.add_point_cloud("/device/faulty", points=np.zeros((1, 3)),
+                                              colors=FAULT_COLOUR, point_size=0.03,
+                                              point_shape="circle", visible=False)
+        self.leg_labels = [sc.add_label(f"/device/leg{i + 1}", f"{i + 1}",
+                                        position=a[i] + (0.0, 0.0, -0.02), font_screen_scale=0.8)
+                           for i in range(6)]
+        self.hand_arrow = sc.add_arrows("/device/hand_force", np.zeros((1, 2, 3), np.float32),
+                                        colors=(30, 180, 60), shaft_radius=0.004,
+                                        head_radius=0.01, head_length=0.02, visible=False)
+        self.feedback_arrow = sc.add_arrows("/device/feedback_force",
+                                            np.zeros((1, 2, 3), np.float32),
+                                            colors=(240, 120, 0), shaft_radius=0.004,
+                                            head_radius=0.01, head_length=0.02, visible=False)
+
+    def _leg_points(self, pose: np.ndarray) -> np.ndarray:
+        b = np.asarray(pose[:3]) + self.geometry.platform_joints @ rotation(pose[3:6]).T
+        return np.stack([self.geometry.base_joints, b], axis=1).astype(np.float32)
+
+    def handle_top(self, pose: np.ndarray) -> np.ndarray:
+        """Scene position of the handle's tip for platform `pose` [m]."""
+        up = rotation(pose[3:6])[:, 2]
+        return np.asarray(pose[:3]) + (self.handle_base_z + HANDLE_LENGTH_M) * up
+
+    # -- the world --------------------------------------------------------------------
+    def set_world(self, spec: WorldSpec) -> None:
+        """(Re)draw the static world; the robot, lidar and path follow in `update`."""
+        for node in self.world_nodes:
+            node.remove()
+        self.spec = spec
+        s, sc = WORLD_SCALE, self.server.scene
+        o = world_origin(spec)
+        w, h = spec.size
+        add = self.world_nodes.append
+        root = sc.add_frame("/world", show_axes=False, position=o)
+        add(root)
+        add(sc.add_box("/world/floor", dimensions=(w * s, h * s, 0.002), color=(225, 225, 215),
+                       position=(w * s / 2, h * s / 2, -0.001)))
+        z = OBSTACLE_HEIGHT_M * s
+        for i, ob in enumerate(spec.obstacles):
+            name = f"/world/obstacle{i}"
+            if isinstance(ob, Cylinder):
+                add(sc.add_cylinder(name, radius=ob.radius * s, height=z, color=(120, 110, 160),
+                                    position=(ob.center[0] * s, ob.center[1] * s, z / 2)))
+            elif isinstance(ob, Box):
+                add(sc.add_box(name, dimensions=(ob.size[0] * s, ob.size[1] * s, z),
+                               color=(170, 120, 70), wxyz=_yaw_wxyz(ob.yaw),
+                               position=(ob.center[0] * s, ob.center[1] * s, z / 2)))
+            elif isinstance(ob, Wall):
+                (x0, y0), (x1, y1) = ob.start, ob.end
+                length = math.hypot(x1 - x0, y1 - y0)
+                add(sc.add_box(name, dimensions=(length * s, ob.thickness * s, z),
+                               color=(110, 110, 110),
+                               wxyz=_yaw_wxyz(math.atan2(y1 - y0, x1 - x0)),
+                               position=((x0 + x1) / 2 * s, (y0 + y1) / 2 * s, z / 2)))
+        for i, (cx, cy, bw, bh) in enumerate(((w / 2, -0.05, w + 0.2, 0.1),
+                                              (w / 2, h + 0.05, w + 0.2, 0.1),
+                                              (-0.05, h / 2, 0.1, h), (w + 0.05, h / 2, 0.1, h))):
+            add(sc.add_box(f"/world/boundary{i}", dimensions=(bw * s, bh * s, z / 2),
+                           color=(80, 80, 80), position=(cx * s, cy * s, z / 4)))
+        route = np.array([spec.start_pose[:2], *spec.route()]) * s
+        add(sc.add_line_segments("/world/route", _segments(route, 0.0005),
+                                 colors=(160, 160, 200), thickness=1.5))
+        add(sc.add_cylinder("/world/goal", radius=spec.goal_radius * s, height=0.001,
+                            color=(40, 200, 90), opacity=0.6,
+                            position=(*np.array(spec.goal_position) * s, 0.0005)))
+        add(sc.add_label("/world/goal/label", "goal", position=(0.0, 0.0, 0.02)))
+        x, y, yaw = spec.start_pose
+        add(sc.add_frame("/world/start", axes_length=0.03, axes_radius=0.002,
+                         position=(x * s, y * s, 0.0), wxyz=_yaw_wxyz(yaw)))
+        self.robot = sc.add_frame("/world/robot", show_axes=False, position=(x * s, y * s, 0.0),
+                                  wxyz=_yaw_wxyz(yaw))
+        add(self.robot)
+        r = ROBOT_RADIUS_M * s
+        add(sc.add_cylinder("/world/robot/body", radius=r, height=0.012, color=(40, 40, 40),
+                            position=(0.0, 0.0, 0.006)))
+        add(sc.add_box("/world/robot/heading", dimensions=(r, 0.3 * r, 0.004),
+                       color=(250, 250, 250), position=(0.5 * r, 0.0, 0.0135)))
+        self.lidar = sc.add_point_cloud("/world/lidar", points=np.zeros((1, 3), np.float32),
+                                        colors=(230, 30, 30), point_size=0.004, visible=False)
+        self.path = sc.add_line_segments("/world/path", np.zeros((1, 2, 3), np.float32),
+                                         colors=(30, 60, 200), thickness=3.0, visible=False)
+        add(self.lidar)
+        add(self.path)
+        self._last = {}
+
+    # -- per frame --------------------------------------------------------------------
+    def update(self, snap) -> None:
+        """Move everything to `snap` (a `Snapshot`); unchanged parts are not re-sent."""
+        with self.server.atomic():
+            self._update_device(snap)
+            self._update_world(snap)
+
+    def _update_device(self, snap) -> None:
+        pose = np.asarray(snap.pose, float)
+        self.platform.position = pose[:3]
+        self.platform.wxyz = vtf.SO3.from_matrix(rotation(pose[3:6])).wxyz
+        legs = self._leg_points(pose)
+        self.legs.points = legs
+        colours = leg_colours(snap.tau_applied, snap.leg_limit)
+        faulty = tuple(bool(f) for f in snap.faulty)
+        self.legs.colors = np.repeat(colours[:, None, :], 2, axis=1)
+        if faulty != self._last.get("faulty"):
+            self._last["faulty"] = faulty
+            for i, label in enumerate(self.leg_labels):
+                label.text = f"{i + 1} FAULT" if faulty[i] else f"{i + 1}"
+        if any(faulty):
+            self.fault_marks.points = legs[list(faulty)].mean(axis=1)
+        self.fault_marks.visible = any(faulty)
+        top = self.handle_top(pose)
+        _arrow(self.hand_arrow, top, np.asarray(snap.wrench_hand[:3], float))
+        fb = np.asarray(snap.feedback_force, float)
+        _arrow(self.feedback_arrow, top, np.array([fb[0], fb[1], 0.0]))
+
+    def _update_world(self, snap) -> None:
+        s = WORLD_SCALE
+        x, y, yaw = snap.robot_pose
+        self.robot.position = (x * s, y * s, 0.0)
+        self.robot.wxyz = _yaw_wxyz(yaw)
+        key = snap.scan_pose
+        if snap.scan_ranges is not None and key != self._last.get("scan"):
+            self._last["scan"] = key
+            r = np.asarray(snap.scan_ranges, float)
+            ok = np.isfinite(r)
+            sx, sy, syaw = snap.scan_pose
+            ang = syaw + snap.scan_angle_min + snap.scan_angle_increment * np.arange(len(r))
+            pts = np.stack([sx + r * np.cos(ang), sy + r * np.sin(ang),
+                            np.full(len(r), 0.1)], axis=1)[ok] * s
+            self.lidar.visible = bool(ok.any())
+            if ok.any():
+                self.lidar.points = pts.astype(np.float32)
+        n = len(snap.path)
+        if n != self._last.get("path"):
+            self._last["path"] = n
+            self.path.visible = n >= 2
+            if n >= 2:
+                self.path.points = _segments(np.asarray(snap.path) * s, 0.001)
+
+
+def _arrow(handle, start: np.ndarray, force: np.ndarray) -> None:
+    big = float(np.linalg.norm(force)) >= MIN_ARROW_N
+    if big:
+        handle.points = np.array([[start, start + FORCE_SCALE_M_PER_N * force]], np.float32)
+    handle.visible = big
+
+
+def _segments(xy: np.ndarray, z: float) -> np.ndarray:
+    """(n, 2) polyline -> (n - 1, 2, 3) segments at height z [m]."""
+    p = np.column_stack([xy, np.full(len(xy), z)]).astype(np.float32)
+    return np.stack([p[:-1], p[1:]], axis=1)
+
+
+def _plate(joints: np.ndarray, thickness: float) -> tuple[np.ndarray, np.ndarray]:
+    """A prism over the convex hull of the joints (sorted by angle), `thickness` [m] thick."""
+    xy = joints[np.argsort(np.arctan2(joints[:, 1], joints[:, 0])), :2]
+    n = len(xy)
+    v = np.vstack([np.column_stack([xy, np.zeros(n)]), np.column_stack([xy, np.full(n, thickness)]),
+                   [[0, 0, 0], [0, 0, thickness]]]).astype(np.float32)
+    faces = []
+    for i in range(n):
+        j = (i + 1) % n
+        faces += [(2 * n, j, i), (2 * n + 1, n + i, n + j), (i, j, n + j), (i, n + j, n + i)]
+    return v, np.array(faces, np.uint32)
