@@ -21,6 +21,7 @@ COMMAND_MODULES = [
     "app.control.reproduce_cli",
     "app.hw_cli",
     "app.teleop.world_cli",
+    "app.ui.cli",
     "app.session.cli",
 ]
 

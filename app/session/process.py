@@ -49,32 +49,23 @@ class EngineSpec:
 
 
 def build_engine(spec: EngineSpec, device=None):
-    """A `SessionEngine` for `spec` (re-using `device` when given, e.g. on a world change)."""
-    from app.device_file import DeviceDescription
+    """A `SessionEngine` for `spec` (re-using `device` when given, e.g. on a world change).
+
+    With a scenario file its whole session (device, controller, faults, world,
+    operator) is built; otherwise the default scenario on `spec.world` with a live hand.
+    """
     from app.devices.factory import open_device
-    from app.session.engine import SessionEngine
-    from app.teleop.world_file import load_world
+    from app.session.build import build_engine as from_scenario
+    from app.session.build import description_of
+    from app.session.scenario import default_scenario, load_scenario, with_overrides
 
-    desc = DeviceDescription.default()
-    if device is None:
-        device = open_device(spec.device, desc, seed=spec.seed, **dict(spec.device_options))
-    engine = SessionEngine(device, desc, load_world(spec.world), seed=spec.seed)
     if spec.scenario:
-        engine.set_operator(scenario_operator(spec.scenario))
-    return engine
-
-
-def scenario_operator(path: str):
-    """The scripted operator of a scenario file (`app.session.scenario`)."""
-    try:
-        from app.session import scenario as scenario_module
-    except ImportError:
-        raise InputError("scenario files need app.session.scenario (not installed)") from None
-    scenario = scenario_module.load_scenario(path)
-    operator = getattr(scenario_module, "build_operator", None)
-    if operator is not None:
-        return operator(scenario)
-    return scenario_module.build_engine(scenario).operator
+        return from_scenario(load_scenario(spec.scenario), device=device)
+    scenario = with_overrides(default_scenario(), world=spec.world, seed=spec.seed)
+    if device is None:
+        device = open_device(spec.device, description_of(scenario), seed=spec.seed,
+                             **dict(spec.device_options))
+    return from_scenario(scenario, device=device)
 
 
 def dispatch(engine, msg: dict, spec: EngineSpec):
@@ -90,11 +81,12 @@ def dispatch(engine, msg: dict, spec: EngineSpec):
             engine.device.forces_off()
             return build_engine(dataclasses.replace(spec, world=args["name"], scenario=None),
                                 device=engine.device)
+        if cmd == "load_scenario":
+            engine.device.forces_off()
+            return build_engine(dataclasses.replace(spec, scenario=args["path"]),
+                                device=engine.device)
         if cmd == "inject_faults":
             engine.inject_faults(FAULT_PRESETS[args["preset"]])
-        elif cmd == "load_scenario":
-            engine.reset()
-            engine.set_operator(scenario_operator(args["path"]))
         elif cmd == "set_hand_target":
             engine.set_hand_target(tuple(args["offset"]))
         elif cmd in ("start", "pause", "reset", "estop", "set_controller", "set_leg_fault",

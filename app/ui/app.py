@@ -1,0 +1,145 @@
+"""The browser UI in the main process: viser server, scene, panel, plots, hand input.
+
+A frame thread reads the engine process's newest snapshot at `frame_hz` and
+writes it to the scene, the gizmo, the status lines and the plots in one
+`server.atomic()` block, then flushes (notes §3: 1 ms instead of ~13 ms to
+the client). Widgets and the gizmo send commands to the engine; the UI holds
+no control logic.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import viser
+
+from app.errors import InputError
+from app.session.build import description_of
+from app.session.scenario import default_scenario, load_scenario
+from app.teleop.world_file import load_world
+from app.ui.control import ControlLock
+from app.ui.hand import HandInput
+from app.ui.panel import Panel
+from app.ui.plots import Plots
+from app.ui.record import Recorder
+from app.ui.scene import SceneView, camera_presets
+from sim.errors import SimInputError
+
+
+class UiApp:
+    """engine: an `EngineProcess` (send, latest, current, alive, spec, shutdown)."""
+
+    def __init__(self, engine, host: str = "127.0.0.1", port: int = 8080,
+                 frame_hz: float = 30.0) -> None:
+        self.engine = engine
+        self.frame_hz = frame_hz
+        self.frame_ms = 0.0
+        snap, self.timing = engine.current
+        spec = engine.spec
+        scenario = load_scenario(spec.scenario) if spec.scenario else default_scenario()
+        self.desc = description_of(scenario)
+        self.world_name = snap.world_name
+        world = load_world(scenario.world if spec.scenario else spec.world)
+        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        server = self.server
+        server.gui.configure_theme(show_share_button=False, control_width="large")
+        self.lock = ControlLock(on_release=self._deadman)
+        self.scene = SceneView(server, self.desc, world)
+        self._world_shown = snap.world_name
+        self.recorder = Recorder(server)
+        tabs = server.gui.add_tab_group()
+        with tabs.add_tab("Control", viser.Icon.SETTINGS):
+            self.panel = Panel(server, self)
+            self.hand = HandInput(server, self.scene, self.send, self.lock)
+        with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
+            self.plots = Plots(server, maxlen=int(frame_hz * 10) + 10)
+        self.lock.listeners.append(lambda: self.panel.show_control(self.lock.owner))
+        server.on_client_connect(self._connect)
+        server.on_client_disconnect(lambda c: self.lock.disconnect(c.client_id))
+        position, look_at = camera_presets(world)["Overview"]
+        server.initial_camera.position, server.initial_camera.look_at = position, look_at
+        server.initial_camera.up_direction = (0.0, 0.0, 1.0)
+        self.frame(snap, self.timing)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._frames, name="ui-frames", daemon=True)
+        self._thread.start()
+
+    @property
+    def port(self) -> int:
+        return self.server.get_port()
+
+    # -- commands -----------------------------------------------------------------------
+    def send(self, cmd: str, **args) -> None:
+        self.engine.send(cmd, **args)
+
+    def set_world(self, name: str) -> None:
+        if name != self.engine.current[0].world_name:
+            self.hand.release()
+            self.send("set_world", name=name)
+
+    def camera_names(self) -> tuple[str, ...]:
+        return tuple(camera_presets(self.scene.spec))
+
+    def set_camera(self, client, name: str) -> None:
+        position, look_at = camera_presets(self.scene.spec)[name]
+        client.camera.up_direction = (0.0, 0.0, 1.0)
+        client.camera.position = position
+        client.camera.look_at = look_at   # last: setting position moves look_at
+
+    def refuse(self, client) -> None:
+        if client is not None:
+            client.add_notification("Not in control", f"client {self.lock.owner} controls; "
+                                    "press Take control", auto_close_seconds=3.0)
+
+    def _deadman(self) -> None:
+        self.hand.release()
+
+    def _connect(self, client) -> None:
+        self.lock.connect(client.client_id)
+        client.add_notification("Connected", f"you are client {client.client_id}",
+                                auto_close_seconds=3.0)
+
+    # -- frames -------------------------------------------------------------------------
+    def _frames(self) -> None:
+        period = 1.0 / self.frame_hz
+        deadline = time.perf_counter()
+        while not self._stop.is_set():
+            got = self.engine.latest()
+            if got is not None:
+                self.frame(*got)
+            deadline = max(deadline + period, time.perf_counter() - period)
+            self._stop.wait(max(0.0, deadline - time.perf_counter()))
+
+    def frame(self, snap, timing: dict) -> None:
+        """One UI frame for `snap`; its cost [ms] is kept in `frame_ms`."""
+        t0 = time.perf_counter()
+        self.timing = timing
+        if snap.world_name != self._world_shown:
+            self._world_shown = snap.world_name
+            self._switch_world(snap.world_name)
+        with self.server.atomic():
+            self.scene.update(snap)
+            self.hand.update(snap)
+            self.panel.update(snap, timing, self.engine.alive)
+            self.plots.update(snap)
+        self.recorder.frame(snap)
+        self.server.flush()
+        self.frame_ms = (time.perf_counter() - t0) * 1e3
+
+    def _switch_world(self, name: str) -> None:
+        try:
+            world = load_world(name)
+        except (InputError, SimInputError):
+            return   # a scenario's own world file: keep drawing the last one
+        self.scene.set_world(world)
+        self.plots.clear()
+        if self.panel.world.value != name and name in self.panel.world.options:
+            self.panel.world.value = name
+
+    def close(self) -> None:
+        """E-stop and stop the engine first (device safe), then the frames, then the server."""
+        self.engine.shutdown()
+        self._stop.set()
+        self._thread.join(2.0)
+        self.server.stop()

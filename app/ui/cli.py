@@ -1,0 +1,90 @@
+"""`haptic-teleop ui`: the browser UI on a device and a world (the default command).
+
+    haptic-teleop [ui] [--port 8080] [--host 127.0.0.1] [--no-browser]
+                  [--world NAME|FILE] [--scenario NAME|FILE] [--device sim|real|emulated ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import threading
+import time
+import webbrowser
+
+from app.devices.factory import add_device_options, calibration_warning
+from app.errors import InputError
+
+DEFAULT_PORT = 8080
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("ui", help="browser UI: drive the device and the robot (default)",
+                              description=__doc__.splitlines()[0])
+    p.add_argument("--port", type=int, default=DEFAULT_PORT, help="HTTP port (default 8080)")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to bind (default 127.0.0.1; anything else exposes the UI)")
+    p.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    p.add_argument("--world", default="thesis-course", help="shipped world name or world file")
+    p.add_argument("--scenario", help="scenario name or file to load (its scripted operator runs)")
+    add_device_options(p)
+    p.set_defaults(func=run)
+
+
+def check_args(args: argparse.Namespace) -> None:
+    """Bad port, host, world or scenario -> `InputError` before anything starts."""
+    if not 1 <= args.port <= 65535:
+        raise InputError(f"--port {args.port}: must be in 1..65535")
+    try:
+        ipaddress.ip_address(args.host)
+    except ValueError:
+        if args.host != "localhost":
+            raise InputError(f"--host {args.host!r}: not an IP address") from None
+    from app.teleop.world_file import load_world
+
+    load_world(args.world)
+    if args.scenario:
+        from app.session.scenario import load_scenario
+
+        load_scenario(args.scenario)
+
+
+def is_loopback(host: str) -> bool:
+    return host == "localhost" or ipaddress.ip_address(host).is_loopback
+
+
+def run(args: argparse.Namespace) -> int:
+    from app.session.process import EngineProcess, EngineSpec
+    from app.ui.app import UiApp
+
+    check_args(args)
+    warning = calibration_warning(args.device, args.calibration)
+    if warning:
+        print(f"haptic-teleop: warning: {warning}")
+    options = (("actuators_port", args.actuators), ("ft_port", args.ft), ("baud", args.baud),
+               ("calibration", args.calibration)) if args.device != "sim" else ()
+    spec = EngineSpec(world=args.world, device=args.device, device_options=options,
+                      scenario=args.scenario)
+    engine = EngineProcess(spec)
+    try:
+        app = UiApp(engine, host=args.host, port=args.port)
+    except OSError as exc:
+        engine.shutdown()
+        raise InputError(f"--port {args.port}: cannot serve there ({exc.strerror})") from None
+    host = "127.0.0.1" if args.host in ("0.0.0.0", "::") else args.host
+    url = f"http://{host}:{app.port}/"
+    if not is_loopback(args.host):
+        print(f"haptic-teleop: warning: --host {args.host} exposes the UI, and control of "
+              "the device, to the network without authentication")
+    print(f"haptic-teleop: UI at {url}  (Ctrl-C to stop)", flush=True)
+    if not args.no_browser:
+        threading.Thread(target=webbrowser.open, args=(url,), daemon=True).start()
+    try:
+        while engine.alive:
+            time.sleep(0.2)
+        print("haptic-teleop: the engine process stopped")
+    except KeyboardInterrupt:
+        print("\nhaptic-teleop: stopping (device to its safe state)")
+    finally:
+        app.close()
+    return 0
