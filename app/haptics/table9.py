@@ -156,7 +156,7 @@ def plot_table9(path: Path, runs: list[Table9Run]) -> Path:
 
     fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
     for r in runs:
-        for j, axis in enumerate("xy"):
+        for j in range(2):
             axes[0, j].plot(r.t, r.pose_xy[:, j] * 1000, lw=0.8, label=r.name)
             axes[1, j].plot(r.t, (r.ref_xy[:, j] - r.pose_xy[:, j]) * 1000, lw=0.8, label=r.name)
     if runs:
