@@ -18,16 +18,18 @@ integrated exactly at the 1 ms control period (the controllers' gains are
 for 1 kHz) and pulled toward the latest measured lengths with time constant
 t_c (0.2 s; 0.02 s while forces are off). `read_leg_lengths` returns the
 virtual lengths; the virtual lengths, in counts, are the goal positions; the
-goal current is the smallest whose stall force reaches |tau| + 5 N (at least
-8 N): the servo cannot push much harder than the controller asked.
+goal current is the smallest whose stall force reaches |tau| + 20 N (at
+least 8 N): the servo cannot push much harder than the controller asked, yet
+follows the virtual legs against a hand (with a 5 N margin the scripted pilot
+outran it and the platform-speed check tripped).
 Parameters: `HardwareConfig` and `VirtualLegConfig`.
 
 Rates. The control loop runs at 1 kHz on the wall clock: `step` sleeps to
 the next 1 ms deadline. The bus runs in its own thread, one cycle = sync
 write of the six goal positions and of the six goal currents, then six
 present-position loads, at `bus_rate_hz`, computed from the baud rate and
-packet sizes by `drivers.bus_timing` (57600 bps: 162 + 6x18 bytes... about
-29 Hz; 115200 bps: about 50 Hz) and never exceeded. The F/T sensor streams
+packet sizes by `drivers.bus_timing` (162 bytes and 6 exchanges a cycle:
+34 ms, 29 Hz at 57600 bps; 20 ms, 50 Hz at 115200 bps) and never exceeded. The F/T sensor streams
 on its own UART (333 Hz at 115200 bps), read without waiting by `read_wrench`.
 
 Safety. Any driver error, a sensor silent for `sensor_timeout_s`, or
@@ -80,7 +82,7 @@ class HardwareConfig:
     turnaround_s: float = DEFAULT_TURNAROUND_S  # per exchange, return delay + adapter [s]
     bus_rate_hz: float | None = None         # bus cycles [Hz]; None = the computed maximum
     goal_speed_mps: float = mz.NO_LOAD_SPEED_MPS  # servo speed limit [m/s]
-    force_margin_n: float = 5.0              # goal current: stall force >= |tau| + margin [N]
+    force_margin_n: float = 20.0             # goal current: stall force >= |tau| + margin [N]
     min_force_n: float = 8.0                 # ... and >= this [N]
     late_tolerance_s: float = 0.002          # a period overrunning by more is a missed deadline
     max_late_streak: int = 20                # consecutive missed deadlines -> fault

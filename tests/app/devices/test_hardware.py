@@ -136,7 +136,7 @@ def test_commanded_forces_go_out_as_goal_positions_and_goal_currents(device, des
     emu = device.hardware.bus
     assert _wait(lambda: all(abs(a.peek(ir.GOAL_POSITION) - w) <= 40
                              for a, w in zip(emu.actuators, want)))
-    current = mz.current_for_force_ma(abs(tau[0]) + 5.0)
+    current = mz.current_for_force_ma(abs(tau[0]) + device.config.force_margin_n)
     assert [a.peek(ir.GOAL_CURRENT) for a in emu.actuators] == [current] * 6
 
 
