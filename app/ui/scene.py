@@ -84,13 +84,11 @@ class SceneView:
         sc.add_mesh_simple("/device/platform/plate", *_plate(b, 0.008), color=(150, 150, 160))
         sensor_h = self.desc.sensor.height
         sc.add_cylinder("/device/platform/sensor", radius=SENSOR_RADIUS_M, height=sensor_h,
-                        color=(60, 60, 60), position=(0.0, 0.0, 0.008 + sensor_h / 2),
-                        wxyz=vtf.SO3.from_x_radians(np.pi / 2).wxyz)
+                        color=(60, 60, 60), position=(0.0, 0.0, 0.008 + sensor_h / 2))
         self.handle_base_z = 0.008 + sensor_h
         sc.add_cylinder("/device/platform/handle", radius=HANDLE_RADIUS_M,
                         height=HANDLE_LENGTH_M, color=(20, 20, 20),
-                        position=(0.0, 0.0, self.handle_base_z + HANDLE_LENGTH_M / 2),
-                        wxyz=vtf.SO3.from_x_radians(np.pi / 2).wxyz)
+                        position=(0.0, 0.0, self.handle_base_z + HANDLE_LENGTH_M / 2))
         self.legs = sc.add_line_segments("/device/legs", points=self._leg_points(home),
                                          colors=np.tile(LEG_COLD.astype(np.uint8), (6, 2, 1)),
                                          thickness=0.012, thickness_units="world")
@@ -155,7 +153,8 @@ class SceneView:
                            color=(80, 80, 80), position=(cx * s, cy * s, z / 4)))
         route = np.array([spec.start_pose[:2], *spec.route()]) * s
         add(sc.add_line_segments("/world/route", _segments(route, 0.0005),
-                                 colors=(160, 160, 200), thickness=1.5))
+                                 colors=(160, 160, 200), thickness=1.5,
+                                 thickness_units="screen"))
         add(sc.add_cylinder("/world/goal", radius=spec.goal_radius * s, height=0.001,
                             color=(40, 200, 90), opacity=0.6,
                             position=(*np.array(spec.goal_position) * s, 0.0005)))
@@ -174,7 +173,8 @@ class SceneView:
         self.lidar = sc.add_point_cloud("/world/lidar", points=np.zeros((1, 3), np.float32),
                                         colors=(230, 30, 30), point_size=0.004, visible=False)
         self.path = sc.add_line_segments("/world/path", np.zeros((1, 2, 3), np.float32),
-                                         colors=(30, 60, 200), thickness=3.0, visible=False)
+                                         colors=(30, 60, 200), thickness=3.0,
+                                         thickness_units="screen", visible=False)
         add(self.lidar)
         add(self.path)
         self._last = {}
