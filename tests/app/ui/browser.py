@@ -1,0 +1,78 @@
+"""Headless Chromium (Debian's, never downloaded) driven by Playwright for the UI tests."""
+
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+
+import numpy as np
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+        "--enable-unsafe-swiftshader",
+        "--host-resolver-rules=MAP * ~NOTFOUND , EXCLUDE 127.0.0.1"]   # hard offline
+VIEWPORT = {"width": 1280, "height": 800}
+
+
+def launch(playwright):
+    """A fresh-profile context on /usr/bin/chromium; a missing browser is an error, not a skip."""
+    if not os.path.exists(CHROMIUM):
+        raise RuntimeError(f"{CHROMIUM} is missing: install Debian's chromium (see the README)")
+    return playwright.chromium.launch_persistent_context(
+        tempfile.mkdtemp(prefix="chromium-profile-"), executable_path=CHROMIUM, headless=True,
+        args=ARGS, viewport=VIEWPORT)
+
+
+def open_ui(ctx, port: int):
+    page = ctx.pages[0] if ctx.pages else ctx.new_page()
+    page.goto(f"http://127.0.0.1:{port}/?fixedDpr=1")
+    page.get_by_text("Status:").first.wait_for(timeout=60000)
+    close_toasts(page)
+    return page
+
+
+def close_toasts(page) -> None:
+    """The software-WebGL toast covers the canvas's top-left corner."""
+    alerts = page.get_by_role("alert")
+    for i in range(alerts.count()):
+        buttons = alerts.nth(i).get_by_role("button")
+        if buttons.count():
+            buttons.first.click()
+
+
+def canvas_box(page) -> dict:
+    """CSS-pixel box of the 3D canvas (the largest canvas; the first is a 0x0 2D one)."""
+    return page.evaluate("""() => {
+        let best = null;
+        for (const c of document.querySelectorAll('canvas')) {
+            const r = c.getBoundingClientRect();
+            if (!best || r.width * r.height > best.width * best.height)
+                best = {x: r.x, y: r.y, width: r.width, height: r.height};
+        }
+        return best; }""")
+
+
+def canvas_pixels(page) -> np.ndarray:
+    from PIL import Image
+
+    box = canvas_box(page)
+    png = page.screenshot(clip=box)
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), float)
+
+
+def project(camera, box: dict, point) -> tuple[float, float]:
+    """Scene point -> page CSS pixels, with the client's perspective camera."""
+    pos, look, up = (np.asarray(v, float) for v in (camera.position, camera.look_at,
+                                                     camera.up_direction))
+    f = (look - pos) / np.linalg.norm(look - pos)
+    r = np.cross(f, up)
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    d = np.asarray(point, float) - pos
+    z = d @ f
+    t = np.tan(camera.fov / 2)
+    aspect = box["width"] / box["height"]
+    nx, ny = (d @ r) / (z * t * aspect), (d @ u) / (z * t)
+    return box["x"] + (nx + 1) / 2 * box["width"], box["y"] + (1 - ny) / 2 * box["height"]
