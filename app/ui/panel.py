@@ -21,8 +21,10 @@ CONTROLLER_KEYS = {v: k for k, v in DISPLAY_NAMES.items()}
 
 
 def check_scenario_path(text: str) -> Path:
-    """The scenario file the user typed, or an `InputError` saying what is wrong."""
-    path = Path(text.strip()).expanduser()
+    """The scenario (shipped name or file) the user typed, or an `InputError`."""
+    from app.session.scenario import scenario_path
+
+    path = scenario_path(Path(text.strip()).expanduser()) if text.strip() else Path()
     if not text.strip():
         raise InputError("scenario: type the path of a scenario .toml file")
     if not path.is_file():
@@ -129,7 +131,7 @@ class Panel:
     def _scenario_and_record(self, gui) -> None:
         app = self.app
         with gui.add_folder("Scenario", expand_by_default=False):
-            self.scenario_path = gui.add_text("Scenario file", "")
+            self.scenario_path = gui.add_text("Scenario file", "thesis-teleop")
             run = gui.add_button("Run scenario")
             live = gui.add_button("Live hand")
         run.on_click(self._run_scenario)
