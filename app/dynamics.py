@@ -114,7 +114,26 @@ class NominalDynamics:
         return M, V, G
 
 
-NOMINAL_MODELS = ("rigid-top", "platform", "with-handle")
+@dataclass(frozen=True, eq=False)
+class ConstantDynamics:
+    """A model with a constant mass matrix M (6, 6) and gravity force G (6,), no Coriolis
+    terms: the whole mechanism linearized at one pose (`nominal_model(..., "identified")`)."""
+
+    M: np.ndarray
+    G: np.ndarray
+
+    def __post_init__(self) -> None:
+        self.M.setflags(write=False)
+        self.G.setflags(write=False)
+
+    def terms(self, pose, vel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.M, _ZERO6, self.G
+
+
+_ZERO6 = np.zeros(6)
+_ZERO6.setflags(write=False)
+
+NOMINAL_MODELS = ("rigid-top", "platform", "with-handle", "identified")
 
 
 def nominal_model(desc, kind: str = "rigid-top") -> NominalDynamics:
@@ -127,10 +146,17 @@ def nominal_model(desc, kind: str = "rigid-top") -> NominalDynamics:
       platform-only model the observer loops lose stability under the faults.
     - "with-handle": the same parts with their true COM offset (couples
       translation and rotation; ~10x slower to evaluate).
+    - "identified": the whole mechanism, legs included, linearized at home: the
+      MJCF built from the description, measured in MuJoCo (`ConstantDynamics`).
     The legs are in none of them: they stay the uncertainty the observers absorb.
     """
     if kind == "platform":
         return NominalDynamics.from_description(desc)
+    if kind == "identified":
+        from sim.mujoco_device import MujocoDevice
+
+        M, G = MujocoDevice(desc, ft_noise=False).effective_dynamics()
+        return ConstantDynamics(M, G)
     full = NominalDynamics.from_description(desc, include_handle=True)
     if kind == "with-handle":
         return full

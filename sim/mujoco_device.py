@@ -34,6 +34,17 @@ def _rpy_from_quat(q) -> np.ndarray:
                      math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
 
 
+def _rotation(rpy) -> np.ndarray:
+    R = np.empty(9)
+    mujoco.mju_quat2Mat(R, _quat_from_rpy(rpy))
+    return R.reshape(3, 3)
+
+
+def _euler_rate_matrix(rpy) -> np.ndarray:
+    cp, sp, cy, sy = math.cos(rpy[1]), math.sin(rpy[1]), math.cos(rpy[2]), math.sin(rpy[2])
+    return np.array([[cp * cy, -sy, 0.0], [cp * sy, cy, 0.0], [-sp, 0.0, 1.0]])
+
+
 def _quat_from_rpy(rpy) -> np.ndarray:
     q = np.empty(4)
     mujoco.mju_euler2Quat(q, np.asarray(rpy, float), "XYZ")  # extrinsic x, y, z = Rz Ry Rx
@@ -128,9 +139,7 @@ class MujocoDevice:
         R = np.empty(9)
         mujoco.mju_quat2Mat(R, q[3:7])
         omega_world = R.reshape(3, 3) @ v[3:6]  # free-joint angular velocity is body-frame
-        rpy = _rpy_from_quat(q[3:7])
-        cp, sp, cy, sy = math.cos(rpy[1]), math.sin(rpy[1]), math.cos(rpy[2]), math.sin(rpy[2])
-        E = np.array([[cp * cy, -sy, 0.0], [cp * sy, cy, 0.0], [-sp, 0.0, 1.0]])
+        E = _euler_rate_matrix(_rpy_from_quat(q[3:7]))
         return np.concatenate([v[0:3], np.linalg.solve(E, omega_world)])
 
     def leg_lengths(self) -> np.ndarray:
@@ -149,6 +158,41 @@ class MujocoDevice:
         """Handle-on-sensor wrench in the sensor frame, before the sensor model [N, N m]."""
         s = self.data.sensordata
         return -np.concatenate([s[self._ft[0]:self._ft[0] + 3], s[self._ft[1]:self._ft[1] + 3]])
+
+    def effective_dynamics(self, pose=None) -> tuple[np.ndarray, np.ndarray]:
+        """The whole mechanism's mass matrix M (6, 6) and gravity force G (6,) in the
+        platform's Euler coordinates at `pose` (default home), legs included.
+
+        Measured through MuJoCo: the accelerations that unit generalized forces on the
+        platform cause from rest give M^-1 column by column; the free fall gives G.
+        The device is reset to `pose` afterwards.
+        """
+        pose = np.asarray(self.desc.home_pose if pose is None else pose, float)
+        m, d = self.model, self.data
+        gravity = m.opt.gravity.copy()
+        R, E = _rotation(pose[3:]), _euler_rate_matrix(pose[3:])
+
+        def euler_accel(wrench) -> np.ndarray:
+            self.reset(pose)
+            d.xfrc_applied[self._plat_body] = wrench
+            mujoco.mj_forward(m, d)
+            return np.concatenate([d.qacc[0:3], np.linalg.solve(E, R @ d.qacc[3:6])])
+        try:
+            m.opt.gravity[:] = 0.0
+            Minv = np.empty((6, 6))
+            for i in range(6):
+                F = np.zeros(6)
+                F[i] = 0.1 if i < 3 else 1e-3
+                Minv[:, i] = euler_accel(np.concatenate([F[:3], np.linalg.solve(E.T, F[3:])])) / F[i]
+            M = np.linalg.inv(Minv)
+            M = (M + M.T) / 2
+            m.opt.gravity[:] = gravity
+            G = -M @ euler_accel(np.zeros(6))
+        finally:
+            m.opt.gravity[:] = gravity
+            d.xfrc_applied[:] = 0.0
+            self.reset(pose)
+        return M, G
 
     # -- device API ---------------------------------------------------------------
     def read_leg_lengths(self) -> np.ndarray:

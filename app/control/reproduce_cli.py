@@ -18,9 +18,10 @@ def register(sub) -> None:
     p.add_argument("--start", choices=("rest", "on-trajectory"), default="rest",
                    help="tables: start at rest at home (default, as the real device) or at "
                    "rest on the trajectory's first pose")
-    p.add_argument("--nominal", choices=("rigid-top", "platform"), default="rigid-top",
-                   help="tables: nominal model, the platform with sensor and handle (default) "
-                   "or the thesis's platform alone")
+    p.add_argument("--nominal", choices=("rigid-top", "platform", "identified"), default=None,
+                   help="nominal model: the platform with sensor and handle (rigid-top, "
+                   "default of table2/4), the thesis's platform alone, or the whole mechanism "
+                   "linearized at home (identified, default of table9)")
     p.add_argument("--duration", type=float, default=20.0, metavar="S",
                    help="tables: simulated time [s] (default 20; table9: 30)")
     p.set_defaults(func=_run)
@@ -43,14 +44,15 @@ def _run(args) -> int:
         duration = 30.0 if args.duration == 20.0 else args.duration
         print(f"table9: NFTSMC, FTC-NFTSMC1, Proposed FTC; simulation and experiment gains; "
               f"{duration:g} s each", flush=True)
-        reproduce_table9(out, Table9Settings(duration=duration, nominal=args.nominal),
+        reproduce_table9(out, Table9Settings(duration=duration,
+                                             nominal=args.nominal or "identified"),
                          progress=reproduce.progress_printer(sys.stderr))
         return 0
     if not args.duration > reproduce.FAULT_START:
         raise InputError(f"--duration: must be > {reproduce.FAULT_START:g} s (the faults start "
                          f"then), got {args.duration:g}")
     settings = reproduce.TableSettings(duration=args.duration, start=args.start,
-                                       nominal=args.nominal)
+                                       nominal=args.nominal or "rigid-top")
     print(f"{args.name}: {', '.join(reproduce.TABLES[args.name])}, {args.duration:g} s each",
           flush=True)
     reproduce.reproduce_table(args.name, out, settings,

@@ -16,6 +16,7 @@ F/T sensor measures it, as it would a real hand.
 
 from __future__ import annotations
 
+import math
 import threading
 from dataclasses import dataclass
 
@@ -26,16 +27,21 @@ from app.haptics.signals import Channels
 
 @dataclass(frozen=True)
 class HandConfig:
-    """stiffness [N/m, N m/rad] and damping [N s/m, N m s/rad] per axis of the offset."""
+    """stiffness [N/m, N m/rad] and damping [N s/m, N m s/rad] per axis of the offset;
+    max_force: the largest push the hand makes [N] (the norm of its force; a person
+    pushing against force feedback tires, a spring would not)."""
 
     stiffness: tuple[float, ...] = (1000.0, 1000.0, 1000.0, 0.0, 0.0, 0.0)
     damping: tuple[float, ...] = (10.0, 10.0, 10.0, 0.0, 0.0, 0.0)
+    max_force: float = math.inf
 
     def __post_init__(self) -> None:
         if len(self.stiffness) != 6 or len(self.damping) != 6:
             raise ValueError("hand stiffness and damping need 6 values each")
         if min(self.stiffness) < 0 or min(self.damping) < 0:
             raise ValueError("hand stiffness and damping must be >= 0")
+        if not self.max_force > 0:
+            raise ValueError(f"hand max_force must be > 0, got {self.max_force}")
 
     def equilibrium_fraction(self, admittance_stiffness: float, axis: int = 0) -> float:
         """Where a held target puts the handle against the admittance: K_h / (K_h + K)."""
@@ -45,7 +51,11 @@ class HandConfig:
 
 def spring_damper(config: HandConfig, target_offset, handle_offset, handle_velocity) -> np.ndarray:
     k, d = np.asarray(config.stiffness), np.asarray(config.damping)
-    return k * (np.asarray(target_offset) - handle_offset) - d * handle_velocity
+    w = k * (np.asarray(target_offset) - handle_offset) - d * handle_velocity
+    norm = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    if norm > config.max_force:
+        w[:3] *= config.max_force / norm
+    return w
 
 
 @dataclass(frozen=True)

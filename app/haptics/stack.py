@@ -4,10 +4,12 @@ One place where controller, gains, nominal model, faults, admittance and safety
 meet, so the CLI, the reproductions, the session engine and the UI build the
 same loop.
 
-The nominal model: by default "rigid-top", the platform with the F/T sensor
-body and the handle lumped at P (`app.dynamics.nominal_model`); the thesis's
-platform-only model ("platform") leaves the Proposed FTC unstable under the
-`haptic` faults on our plant (reported in the table9 reproduction).
+The nominal model (`app.dynamics.nominal_model`): by default "identified",
+the whole mechanism (legs, sensor and handle included) linearized at home from
+the device description. The lighter models leave the observers a plant 2-4x
+heavier than they assume; with the `haptic` faults taking up to half of three
+legs' force on top, the roll/pitch loops of Proposed FTC then oscillate and
+trip the safety (with "platform" always, with "rigid-top" under a strong hand).
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ class HapticConfig:
     gains: Gains = field(default_factory=lambda: PRESETS["simulation"])
     faults: FaultSet = NO_FAULTS
     disturbance: bool = False
-    nominal: str = "rigid-top"
+    nominal: str = "identified"
     admittance: AdmittanceConfig = AdmittanceConfig()
     safety: SafetyConfig = SafetyConfig()
 

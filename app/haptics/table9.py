@@ -42,7 +42,7 @@ class Table9Settings:
     seed: int = 9
     target_std: float = 0.0065      # hand target std per axis [m]: handle swings about +-10 mm
     bandwidth: float = 0.4          # of the hand's random motion [Hz]
-    nominal: str = "rigid-top"
+    nominal: str = "identified"
 
 
 def operator(settings: Table9Settings) -> VirtualHand:

@@ -60,7 +60,7 @@ def build_engine(scenario: Scenario, device: HapticDevice | None = None) -> Sess
     if scenario.fault_start is not None:
         faults = faults_from(faults, scenario.fault_start)
     haptic = HapticConfig(controller=scenario.controller, gains=scenario.gains, faults=faults,
-                          disturbance=scenario.disturbance)
+                          disturbance=scenario.disturbance, nominal=scenario.nominal)
     feedback = FeedbackConfig(enabled=scenario.feedback_enabled,
                               max_force_n=scenario.feedback_max_force,
                               influence_distance_m=scenario.influence_distance)

@@ -6,8 +6,11 @@
 `SessionEngine.step()` advances one haptic tick (the device's period, 1 ms
 simulated); every `world_period` [s] (default 10 ms) the handle position is
 mapped to a robot command and the world advances; the lidar scans at 5 Hz of
-world time inside it; the feedback force is rendered every haptic tick from
-the latest scan re-expressed in the robot's current pose. The same engine
+world time inside it. The feedback force is rendered from the latest scan
+re-expressed in the robot's current pose; since the robot moves only at world
+steps, it is rendered there and ramped linearly over the next world period,
+so the handle feels a force that changes every haptic tick without steps (one
+world period, 10 ms, of added latency). The same engine
 serves headless runs (`run`, as fast as possible) and the browser UI (paced
 in its own process, `app.session.process`). Commands (start, pause, reset,
 e-stop, controller, faults, feedback, live hand) take effect at the next tick.
@@ -90,6 +93,7 @@ class SessionEngine:
         self.state = READY
         self.ticks = 0
         self._feedback_force = np.zeros(2)
+        self._force_from = self._force_to = np.zeros(2)
         self._last_scan = None
         self._path = [self.world.robot_pose[:2]]
         self.sample = self.loop.last
@@ -173,8 +177,8 @@ class SessionEngine:
             return
         if self.ticks % self.world_ticks == 0:
             self._world_step()
-        pose = self.world.robot_pose
-        force = self.feedback.force(pose, self.world.robot_velocity) * self.feedback_gain
+        a = (self.ticks % self.world_ticks + 1) / self.world_ticks
+        force = self._force_from + a * (self._force_to - self._force_from)
         self._feedback_force = force
         self.sample = self.loop.tick(np.array([force[0], force[1], 0.0, 0.0, 0.0, 0.0]))
         self.ticks += 1
@@ -201,6 +205,9 @@ class SessionEngine:
         if self.world.latest_scan is not self._last_scan:
             self._last_scan = self.world.latest_scan
             self.feedback.update_scan(self._last_scan, self.world.scan_pose)
+        self._force_from = self._force_to
+        self._force_to = self.feedback.force(self.world.robot_pose,
+                                             self.world.robot_velocity) * self.feedback_gain
         p = self.world.robot_pose[:2]
         if math.dist(p, self._path[-1]) >= 0.05:
             self._path.append(p)

@@ -3,7 +3,8 @@
     name = "thesis-teleop"
     [device]      backend = "sim" | "emulated" | "real"; file = "device.toml";
                   seed = 0; leg_noise_counts = 0; actuators, ft, baud, calibration (real)
-    [controller]  name = "proposed"; preset = "simulation"; [controller.overrides] k2 = ...
+    [controller]  name = "proposed"; preset = "simulation"; nominal = "identified";
+                  [controller.overrides] k2 = ...
     [faults]      preset = "haptic" | file = "faults.toml"; start = 10.0; disturbance = false
     [world]       name = "thesis-course" | path = "my-world.toml"
     [operator]    type = "pilot" (careful = true) | "profile" (csv = "w.csv" or
@@ -30,6 +31,7 @@ from app.control.faults import NO_FAULTS, FaultSet, load_faults
 from app.control.faults import PRESETS as FAULT_PRESETS
 from app.control.gains import PRESETS as GAIN_PRESETS
 from app.control.gains import Gains, parse_controller_table
+from app.dynamics import NOMINAL_MODELS
 from app.errors import InputError
 from app.haptics.signals import (
     WRENCH_COLUMNS,
@@ -75,6 +77,7 @@ class Scenario:
     controller: str = "proposed"
     gains_preset: str = "simulation"
     gains: Gains = field(default_factory=lambda: GAIN_PRESETS["simulation"])
+    nominal: str = "identified"
     faults: FaultSet = NO_FAULTS
     fault_start: float | None = None
     disturbance: bool = False
@@ -141,6 +144,9 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
     if "controller" in doc:
         t = doc.table("controller")
         out["gains_preset"] = t.data.get("preset", "simulation")
+        if "nominal" in t:
+            out["nominal"] = t.string("nominal", choices=NOMINAL_MODELS)
+            t = Table({k: v for k, v in t.data.items() if k != "nominal"}, t.source, t.prefix)
         choice = parse_controller_table(t, tuple(CONTROLLERS))
         out["controller"], out["gains"] = choice.name, choice.gains
 

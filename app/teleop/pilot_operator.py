@@ -6,7 +6,9 @@ a virtual hand. Like a person it leans in: since the hand's spring meets the
 admittance's, a held target puts the handle only K_h / (K_h + K) of the way
 (`HandConfig.equilibrium_fraction`), so the pilot aims that much farther. The
 force feedback then pushes the handle back against the hand, and the robot
-slows, whether or not the pilot is careful.
+slows, whether or not the pilot is careful: the pilot pushes with at most
+`PILOT_MAX_FORCE` (a firm push, a little more than the 8 N full travel needs), so
+feedback at its 10 N limit stops even a careless pilot short of the obstacle.
 """
 
 from __future__ import annotations
@@ -16,6 +18,8 @@ import numpy as np
 from app.haptics.operators import HandConfig, spring_damper
 from app.teleop.pilot import Pilot
 
+PILOT_MAX_FORCE = 10.0  # [N]
+
 
 class PilotOperator:
     """pilot: the route follower; hand: the virtual hand's spring; admittance_stiffness
@@ -24,7 +28,7 @@ class PilotOperator:
     def __init__(self, pilot: Pilot, hand: HandConfig | None = None,
                  admittance_stiffness: float = 800.0) -> None:
         self.pilot = pilot
-        self.hand = hand or HandConfig()
+        self.hand = hand or HandConfig(max_force=PILOT_MAX_FORCE)
         self.gain = (1.0 / self.hand.equilibrium_fraction(admittance_stiffness, 0),
                      1.0 / self.hand.equilibrium_fraction(admittance_stiffness, 1))
         self.last_target = np.zeros(6)

@@ -1,0 +1,96 @@
+"""Headless scenario tests: the thesis teleoperation end to end, and what feedback changes."""
+
+import json
+
+import numpy as np
+import pytest
+
+from app.session.headless import WALL_CLOCK_METRICS, run_scenario
+from app.session.recording import column, read_timeseries
+from app.session.scenario import load_scenario, with_overrides
+
+
+@pytest.fixture(scope="module")
+def thesis(tmp_path_factory):
+    out = tmp_path_factory.mktemp("thesis")
+    scenario = with_overrides(load_scenario("thesis-teleop"), record_viser=False)
+    return run_scenario(scenario, out), out
+
+
+@pytest.fixture(scope="module")
+def careless_off():
+    return run_scenario(load_scenario("careless-no-feedback"))
+
+
+@pytest.fixture(scope="module")
+def careless_on(tmp_path_factory):
+    out = tmp_path_factory.mktemp("careless-on")
+    scenario = with_overrides(load_scenario("careless-feedback"), record_viser=False)
+    return run_scenario(scenario, out), out
+
+
+def test_thesis_scenario_completes_without_collisions_and_tracks_the_handle(thesis):
+    m, out = thesis
+    assert m["completed"] and m["outcome"] == "ok"
+    assert m["collisions"] == 0
+    assert m["mae_handle_x_after_fault_m"] < 2e-3 and m["mae_handle_y_after_fault_m"] < 2e-3
+    assert json.loads((out / "metrics.json").read_text())["collisions"] == 0
+    for key in ("completed", "completion_time_s", "collisions", "min_clearance_m",
+                "path_length_m", "mae_handle_x_m", "mae_handle_y_m", "max_feedback_force_n",
+                "realtime_factor"):
+        assert key in m
+    for name in ("timeseries.csv", "operator.npz", "teleop.png", "path.png"):
+        assert (out / name).stat().st_size > 0
+
+
+def test_careless_pilot_collides_without_feedback_and_less_with_it(careless_off, careless_on):
+    m_on, out = careless_on
+    assert careless_off["collisions"] >= 1
+    assert m_on["collisions"] < careless_off["collisions"]
+    assert m_on["max_feedback_force_n"] > 1.0 and careless_off["max_feedback_force_n"] == 0.0
+
+
+def test_contact_force_rises_near_obstacles(careless_on):
+    _, out = careless_on
+    data = read_timeseries(out / "timeseries.csv")
+    contact = np.hypot(column(data, "hand_fx"), column(data, "hand_fy"))
+    near = column(data, "clearance") < 0.25
+    far = column(data, "clearance") > 0.6
+    assert near.any() and far.any()
+    # The hand pushes against the rendered feedback: more force on the handle near obstacles.
+    assert np.percentile(contact[near], 90) > np.percentile(contact[far], 90) + 0.5
+
+
+def test_same_seed_gives_identical_metrics(thesis):
+    short = with_overrides(load_scenario("thesis-teleop"), duration=12.0, record_viser=False)
+    a, b = run_scenario(short), run_scenario(short)
+    for key in WALL_CLOCK_METRICS:
+        a.pop(key), b.pop(key)
+    assert a == b
+
+
+def test_replay_reproduces_the_recorded_robot_path(tmp_path):
+    from app.session.scenario import OperatorChoice
+
+    base = with_overrides(load_scenario("thesis-teleop"), duration=15.0, record_viser=False)
+    run_scenario(base, tmp_path / "original")
+    replay = with_overrides(base, operator=OperatorChoice("replay",
+                                                          session=str(tmp_path / "original")))
+    run_scenario(replay, tmp_path / "replay")
+    a = read_timeseries(tmp_path / "original" / "timeseries.csv")
+    b = read_timeseries(tmp_path / "replay" / "timeseries.csv")
+    assert len(a) == len(b)
+    path_a = np.column_stack([column(a, "robot_x"), column(a, "robot_y")])
+    path_b = np.column_stack([column(b, "robot_x"), column(b, "robot_y")])
+    assert np.linalg.norm(path_a[-1] - path_a[0]) > 0.5  # the robot really went somewhere
+    assert np.max(np.linalg.norm(path_a - path_b, axis=1)) < 1e-3
+
+
+def test_nftsmc_under_the_same_faults_tracks_the_handle_worse(thesis):
+    m_proposed, _ = thesis
+    short = with_overrides(load_scenario("compare-nftsmc"), duration=40.0, record_viser=False)
+    m = run_scenario(short)
+    if m["outcome"] == "ok":
+        assert m["mae_handle_x_after_fault_m"] > 2 * m_proposed["mae_handle_x_after_fault_m"]
+    else:  # it could not hold the handle at all: the safety stopped it
+        assert m["outcome"].startswith("safe-stop")
