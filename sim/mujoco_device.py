@@ -183,7 +183,8 @@ class MujocoDevice:
             for i in range(6):
                 F = np.zeros(6)
                 F[i] = 0.1 if i < 3 else 1e-3
-                Minv[:, i] = euler_accel(np.concatenate([F[:3], np.linalg.solve(E.T, F[3:])])) / F[i]
+                wrench = np.concatenate([F[:3], np.linalg.solve(E.T, F[3:])])
+                Minv[:, i] = euler_accel(wrench) / F[i]
             M = np.linalg.inv(Minv)
             M = (M + M.T) / 2
             m.opt.gravity[:] = gravity

@@ -60,7 +60,8 @@ def test_a_good_file_parses(tmp_path):
     (lambda s: s.replace('type = "pilot"\ncareful = false', 'type = "profile"'),
      r"operator\.csv: a profile needs"),
     (lambda s: s.replace('preset = "simulation"', 'preset = "simulation"\n'
-                         '[controller.overrides]\nk9 = 1'), r"controller\.overrides\.k9: unknown gain"),
+                         '[controller.overrides]\nk9 = 1'),
+     r"controller\.overrides\.k9: unknown gain"),
 ])
 def test_bad_scenarios_name_the_key(tmp_path, edit, message):
     path = write(tmp_path, edit(GOOD))
