@@ -14,8 +14,10 @@ spin); hardware devices pace themselves in `step()`.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import multiprocessing as mp
+import os
 import pickle
 import queue
 import signal
@@ -187,6 +189,8 @@ def publish(channel: SnapshotChannel, engine, timer: LoopTimer) -> None:
 def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
     """The engine process: build, then tick at the device period until `stop` or "quit"."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the main process orders the shutdown
+    with contextlib.suppress(OSError):
+        os.nice(-10)   # ahead of the UI and the browser for the CPU, where allowed
     channel = SnapshotChannel(shm_name)
     try:
         engine = build_engine(spec)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import tempfile
@@ -35,11 +36,13 @@ def open_ui(ctx, port: int):
 
 def close_toasts(page) -> None:
     """The software-WebGL toast covers the canvas's top-left corner."""
+    from playwright.sync_api import Error
+
     alerts = page.get_by_role("alert")
     for i in range(alerts.count()):
-        buttons = alerts.nth(i).get_by_role("button")
-        if buttons.count():
-            buttons.first.click()
+        # an auto-closing notification may go away by itself meanwhile
+        with contextlib.suppress(Error):
+            alerts.nth(i).get_by_role("button").first.click(timeout=2000)
 
 
 def canvas_box(page) -> dict:

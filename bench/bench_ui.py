@@ -1,0 +1,66 @@
+"""UI benchmarks: the 1 kHz engine loop while the UI publishes at 30 Hz, and one UI frame.
+
+    ui_loop_p99_ms          engine loop period p99 [ms], UI at 30 Hz, no browser (target <= 1.5)
+    ui_frame_ms             one UI frame (scene + gizmo + status + plots + flush) [ms] (<= 5)
+    ui_loop_p99_browser_ms  the loop's period p99 with headless Chromium connected [ms]
+
+The loop runs in its own process (app.session.process); the robot is driven by a
+held hand so every part of the scene changes. The p99 is the median over
+one-second windows (the engine's timing window) of a `RUN_S` run.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from functools import cache
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+RUN_S = 8.0
+
+
+@cache
+def _measure(browser: bool) -> tuple[float, float]:
+    from app.session.process import EngineProcess
+    from app.ui.app import UiApp
+
+    app = UiApp(EngineProcess(), port=0)
+    ctx = pw = None
+    try:
+        if browser:
+            sys.path.insert(0, str(ROOT / "tests" / "app" / "ui"))
+            from browser import launch, open_ui
+            from playwright.sync_api import sync_playwright
+
+            pw = sync_playwright().start()
+            ctx = launch(pw)
+            open_ui(ctx, app.port)
+        app.send("start")
+        app.send("set_hand_target", offset=(0.012, 0.004))
+        time.sleep(1.5)
+        p99s, frames = [], []
+        end = time.monotonic() + RUN_S
+        next_window = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            time.sleep(0.1)
+            frames.append(app.frame_ms)
+            if time.monotonic() >= next_window:
+                next_window += 1.0
+                p99s.append(app.timing.get("period_p99_ms", float("nan")))
+        return statistics.median(p99s), statistics.median(frames)
+    finally:
+        if ctx is not None:
+            ctx.close()
+        if pw is not None:
+            pw.stop()
+        app.close()
+
+
+BENCHMARKS = {
+    "ui_loop_p99_ms": lambda: _measure(False)[0],
+    "ui_frame_ms": lambda: _measure(False)[1],
+    "ui_loop_p99_browser_ms": lambda: _measure(True)[0],
+}
