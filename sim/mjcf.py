@@ -22,7 +22,8 @@ import numpy as np
 TIMESTEP = 0.001  # [s]
 
 
-def _rotation(rpy) -> np.ndarray:
+def rotation_matrix(rpy) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) (3, 3)."""
     cr, sr = math.cos(rpy[0]), math.sin(rpy[0])
     cp, sp = math.cos(rpy[1]), math.sin(rpy[1])
     cy, sy = math.cos(rpy[2]), math.sin(rpy[2])
@@ -45,7 +46,7 @@ def leg_frame_quat(u: np.ndarray) -> np.ndarray:
 def home_leg_directions(desc: Any) -> tuple[np.ndarray, np.ndarray]:
     """Unit leg directions (6, 3) and leg lengths (6,) at the home pose."""
     home = np.asarray(desc.home_pose, float)
-    tips = home[:3] + desc.platform_joints @ _rotation(home[3:]).T
+    tips = home[:3] + desc.platform_joints @ rotation_matrix(home[3:]).T
     legs = tips - desc.base_joints
     lengths = np.linalg.norm(legs, axis=1)
     return legs / lengths[:, None], lengths

@@ -19,7 +19,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from sim.mjcf import build_mjcf, home_leg_directions
+from sim.mjcf import build_mjcf, home_leg_directions, rotation_matrix
 from sim.sensors import ForceTorqueSensor, LegEncoder
 
 
@@ -32,12 +32,6 @@ def _rpy_from_quat(q) -> np.ndarray:
     return np.array([math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
                      math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
                      math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
-
-
-def _rotation(rpy) -> np.ndarray:
-    R = np.empty(9)
-    mujoco.mju_quat2Mat(R, _quat_from_rpy(rpy))
-    return R.reshape(3, 3)
 
 
 def _euler_rate_matrix(rpy) -> np.ndarray:
@@ -170,7 +164,7 @@ class MujocoDevice:
         pose = np.asarray(self.desc.home_pose if pose is None else pose, float)
         m, d = self.model, self.data
         gravity = m.opt.gravity.copy()
-        R, E = _rotation(pose[3:]), _euler_rate_matrix(pose[3:])
+        R, E = rotation_matrix(pose[3:]), _euler_rate_matrix(pose[3:])
 
         def euler_accel(wrench) -> np.ndarray:
             self.reset(pose)
