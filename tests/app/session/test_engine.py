@@ -1,0 +1,97 @@
+"""The session engine's commands and snapshot, on short runs of the default session."""
+
+import pickle
+
+import numpy as np
+import pytest
+
+from app.control.faults import PRESETS
+from app.session.build import build_engine
+from app.session.engine import PAUSED, READY, RUNNING, STOPPED
+from app.session.scenario import default_scenario
+
+
+@pytest.fixture
+def engine():
+    eng = build_engine(default_scenario())
+    yield eng
+    eng.device.close()
+
+
+def ticks(engine, seconds):
+    for _ in range(int(seconds / engine.device.period)):
+        engine.step()
+
+
+def test_ready_until_started_then_paused_and_resumed(engine):
+    assert engine.state == READY
+    ticks(engine, 0.05)
+    assert engine.t == 0.0
+    engine.start()
+    ticks(engine, 0.05)
+    assert engine.state == RUNNING and engine.t == pytest.approx(0.05)
+    engine.pause()
+    ticks(engine, 0.05)
+    assert engine.state == PAUSED and engine.t == pytest.approx(0.05)
+
+
+def test_live_hand_forward_drives_the_robot_forward_and_release_stops_it(engine):
+    engine.start()
+    x0 = engine.world.robot_pose[0]
+    engine.set_hand_target((0.018, 0.0))
+    ticks(engine, 2.0)
+    snap = engine.snapshot()
+    assert snap.handle_xy[0] > 0.006
+    assert snap.robot_command[0] > 0.1 and snap.robot_pose[0] > x0 + 0.1
+    engine.release_hand()
+    ticks(engine, 1.0)
+    assert abs(engine.snapshot().handle_xy[0]) < 0.001
+    assert engine.world.robot_velocity[0] < 0.02
+
+
+def test_estop_holds_then_turns_forces_off_and_stops_the_robot(engine):
+    engine.start()
+    engine.set_hand_target((0.018, 0.0))
+    ticks(engine, 1.0)
+    engine.estop()
+    ticks(engine, 1.0)
+    snap = engine.snapshot()
+    assert snap.state == STOPPED and snap.safety_state == "off"
+    assert "e-stop" in snap.safety_reason or "forces off" in snap.safety_reason
+    assert snap.robot_command == (0.0, 0.0)
+    assert np.all(snap.tau_applied == 0)
+
+
+def test_faults_and_controller_change_live(engine):
+    engine.start()
+    engine.inject_faults(PRESETS["haptic"])
+    ticks(engine, 0.1)
+    snap = engine.snapshot()
+    assert [i + 1 for i, f in enumerate(snap.faulty)] and snap.faulty == (
+        False, True, False, True, False, True)
+    engine.set_leg_fault(1, 0.5, 0.2)
+    ticks(engine, 0.01)
+    assert engine.snapshot().faulty[0] and engine.snapshot().rho[0] == pytest.approx(0.5)
+    engine.clear_faults()
+    engine.set_controller("ftc-nftsmc1")
+    ticks(engine, 0.5)
+    snap = engine.snapshot()
+    assert not any(snap.faulty) and snap.controller == "FTC-NFTSMC1"
+    assert snap.safety_state == "running" and np.max(np.abs(snap.tracking_error[:3])) < 1e-3
+
+
+def test_snapshot_pickles_for_the_ui_process(engine):
+    engine.start()
+    ticks(engine, 0.3)
+    snap = pickle.loads(pickle.dumps(engine.snapshot()))
+    assert snap.scan_ranges.shape == (360,) and snap.world_name == "thesis-course"
+    assert snap.path.shape[1] == 2
+
+
+def test_reset_returns_to_the_start(engine):
+    engine.start()
+    engine.set_hand_target((0.018, 0.0))
+    ticks(engine, 1.5)
+    engine.reset()
+    assert engine.state == READY and engine.t == 0.0
+    assert engine.world.robot_pose == engine.world_spec.start_pose
