@@ -28,8 +28,9 @@ def launch(playwright):
 
 def open_ui(ctx, port: int):
     page = ctx.pages[0] if ctx.pages else ctx.new_page()
+    page.set_default_timeout(60000)   # 2 shared cores with software WebGL can be slow
     page.goto(f"http://127.0.0.1:{port}/?fixedDpr=1")
-    page.get_by_text("Status:").first.wait_for(timeout=60000)
+    page.get_by_text("Status:").first.wait_for(timeout=120000)
     close_toasts(page)
     return page
 

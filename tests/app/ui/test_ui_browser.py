@@ -24,7 +24,7 @@ from app.ui.hand import GIZMO_SCALE_M  # noqa: E402
 pytestmark = pytest.mark.browser
 
 
-def wait_for(predicate, timeout: float = 20.0, every: float = 0.1):
+def wait_for(predicate, timeout: float = 30.0, every: float = 0.1):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         value = predicate()
@@ -61,7 +61,7 @@ def status(page) -> str:
 
 def test_page_loads_and_canvas_is_not_blank(app, page):
     assert "ready" in status(page)
-    wait_for(lambda: canvas_pixels(page).std() > 10, timeout=30)
+    wait_for(lambda: canvas_pixels(page).std() > 10, timeout=60)
     pixels = canvas_pixels(page)
     # more than a background colour: the device, the world floor and obstacles are drawn
     assert len(np.unique(pixels.reshape(-1, 3)[::37], axis=0)) > 50
