@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import ipaddress
+import signal
 import threading
 import time
 import webbrowser
@@ -53,6 +54,10 @@ def is_loopback(host: str) -> bool:
     return host == "localhost" or ipaddress.ip_address(host).is_loopback
 
 
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 def run(args: argparse.Namespace) -> int:
     from app.session.process import EngineProcess, EngineSpec
     from app.ui.app import UiApp
@@ -79,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"haptic-teleop: UI at {url}  (Ctrl-C to stop)", flush=True)
     if not args.no_browser:
         threading.Thread(target=webbrowser.open, args=(url,), daemon=True).start()
+    signal.signal(signal.SIGTERM, _interrupt)   # `kill` shuts down as cleanly as Ctrl-C
     try:
         while engine.alive:
             time.sleep(0.2)
