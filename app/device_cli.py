@@ -52,7 +52,7 @@ def _check(args) -> int:
     geo = StewartGeometry.from_description(desc)
     lengths = geo.leg_lengths(desc.home_pose)
     print(f"{args.file}: device {desc.name!r} OK")
-    print(f"  home pose {list(desc.home_pose)}; home leg lengths "
+    print(f"  home pose [{', '.join(f'{v:g}' for v in desc.home_pose)}]; home leg lengths "
           f"{', '.join(f'{v * 1000:.1f}' for v in lengths)} mm")
     print(f"  stroke {desc.actuator.min_length * 1000:.1f}..{desc.actuator.max_length * 1000:.1f}"
           f" mm; force limit {desc.actuator.max_force:g} N (rated {desc.actuator.rated_force:g} N)")
