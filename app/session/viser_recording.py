@@ -7,6 +7,8 @@ and the sleeps between snapshots. Play it with `haptic-teleop playback DIR`.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import socket
 from pathlib import Path
 
@@ -23,7 +25,8 @@ def write_viser_recording(path: Path, desc, world_spec, snapshots: list, interva
 
     from app.ui.scene import SceneView
 
-    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    with contextlib.redirect_stdout(io.StringIO()):  # no banner: nobody connects to it
+        server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         scene = SceneView(server, desc, world_spec)
         serializer = server.get_scene_serializer()
@@ -32,5 +35,6 @@ def write_viser_recording(path: Path, desc, world_spec, snapshots: list, interva
             serializer.insert_sleep(interval_s)
         path.write_bytes(serializer.serialize())
     finally:
-        server.stop()
+        with contextlib.redirect_stdout(io.StringIO()):
+            server.stop()
     return path
