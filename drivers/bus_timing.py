@@ -21,6 +21,10 @@ from drivers import rft_protocol as rp
 
 BITS_PER_BYTE = 10  # start + 8 data + stop
 DEFAULT_TURNAROUND_S = 0.001
+# A reply comes later than its bytes and the turnaround only through the host: a USB
+# adapter's latency timer (16 ms on an FTDI without `low_latency`) and a scheduler that
+# is not real-time (tens of ms when the cores are shared: 2 cores, 4 busy processes).
+SCHEDULING_MARGIN_S = 0.03
 
 
 @dataclass(frozen=True)
@@ -73,3 +77,10 @@ def cycle_timing(bus_baud: int, sensor_baud: int = 115200,
     bus_s = bus_bytes * BITS_PER_BYTE / bus_baud + loads * spec.turnaround_s
     sensor_s = rp.RESPONSE_LENGTH * BITS_PER_BYTE / sensor_baud
     return CycleTiming(bus_bytes, loads, bus_s, rp.RESPONSE_LENGTH, sensor_s)
+
+
+def reply_timeout_s(bus_baud: int, exchange_bytes: int, turnaround_s: float = DEFAULT_TURNAROUND_S,
+                    margin_s: float = SCHEDULING_MARGIN_S) -> float:
+    """How long to wait for a reply [s]: the exchange's bytes on the wire (request and
+    reply, `exchange_bytes` in all), the turnaround, and the host's scheduling margin."""
+    return exchange_bytes * BITS_PER_BYTE / bus_baud + turnaround_s + margin_s

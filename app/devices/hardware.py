@@ -61,7 +61,15 @@ from app.errors import DeviceError, InputError
 from app.kinematics import StewartGeometry
 from drivers import ir_protocol as ir
 from drivers import mightyzap_model as mz
-from drivers.bus_timing import DEFAULT_TURNAROUND_S, CycleSpec, CycleTiming, cycle_timing
+from drivers.bus_timing import (
+    DEFAULT_TURNAROUND_S,
+    SCHEDULING_MARGIN_S,
+    CycleSpec,
+    CycleTiming,
+    cycle_timing,
+    load_exchange_bytes,
+    reply_timeout_s,
+)
 from drivers.calibration import LegCalibration
 from drivers.errors import DriverError, DriverInputError
 from drivers.mightyzap import MightyZapBus
@@ -77,7 +85,8 @@ class HardwareConfig:
     sensor_rate_hz: int = 333                # F/T output rate (333 is the most 115200 bps allows)
     sensor_filter_hz: int | None = 100       # sensor low-pass cutoff [Hz], None = off
     sensor_model: str | None = "RFT80-6A01"  # model-name prefix to insist on (dividers 50/1000)
-    bus_timeout_s: float = 0.02              # reply timeout per request [s]
+    bus_timeout_s: float | None = None       # reply timeout per request [s]; None = computed
+    scheduling_margin_s: float = SCHEDULING_MARGIN_S  # of the computed reply timeout [s]
     bus_retries: int = 1
     turnaround_s: float = DEFAULT_TURNAROUND_S  # per exchange, return delay + adapter [s]
     bus_rate_hz: float | None = None         # bus cycles [Hz]; None = the computed maximum
@@ -145,8 +154,10 @@ class HardwareDevice(HapticDevice):
         self._tau = np.zeros(6)
         self._enabled = False
         self._off_pending = False
-        self._goals: dict[int, int] | None = None
-        self._currents = {i: mz.current_for_force_ma(config.min_force_n) for i in self.ids}
+        # Goals as lengths [m] and stall forces [N]; the bus thread converts them to counts
+        # and currents once per bus cycle (~29 Hz), not in every 1 ms period.
+        self._goal_lengths: np.ndarray | None = None
+        self._goal_force = np.full(6, config.min_force_n)
         self._measured: np.ndarray | None = None
         self._measured_counts: list[int] | None = None
         self._bus_cycles = 0
@@ -174,7 +185,7 @@ class HardwareDevice(HapticDevice):
     # -- open, check, configure -------------------------------------------------------
     def _open(self, actuators_port: str, ft_port: str) -> None:
         cfg = self.config
-        self.bus = MightyZapBus(actuators_port, cfg.bus_baud, timeout_s=cfg.bus_timeout_s,
+        self.bus = MightyZapBus(actuators_port, cfg.bus_baud, timeout_s=self.bus_timeout_s,
                                 retries=cfg.bus_retries)
         self.sensor = RftSensor(ft_port, cfg.sensor_baud)
         for device_id in self.ids:
@@ -194,7 +205,7 @@ class HardwareDevice(HapticDevice):
             else:
                 self.bus.feedback_mode[device_id] = ir.FEEDBACK_LOAD_ONLY
             self.bus.set_goal_speed(device_id, mz.speed_raw(cfg.goal_speed_mps))
-        self.bus.sync_goal_currents(self._currents)
+        self.bus.sync_goal_currents(self._currents_for(self._goal_force))
         self._read_positions()
         self.sensor.set_output_rate(cfg.sensor_rate_hz)
         self.sensor.set_filter(cfg.sensor_filter_hz)
@@ -211,6 +222,16 @@ class HardwareDevice(HapticDevice):
     def max_bus_rate_hz(self) -> float:
         """The most bus cycles per second the baud rate and packet sizes allow [Hz]."""
         return self.timing.max_rate_hz
+
+    @property
+    def bus_timeout_s(self) -> float:
+        """Reply timeout per request [s]: configured, or the longest exchange's (a 2-byte
+        load) wire time and turnaround plus the scheduling margin."""
+        cfg = self.config
+        if cfg.bus_timeout_s is not None:
+            return cfg.bus_timeout_s
+        return reply_timeout_s(cfg.bus_baud, load_exchange_bytes(2), cfg.turnaround_s,
+                               cfg.scheduling_margin_s)
 
     @property
     def bus_rate_hz(self) -> float:
@@ -240,12 +261,12 @@ class HardwareDevice(HapticDevice):
         self._check()
         pose = self.geometry.home if pose is None else np.asarray(pose, float)
         target = self.geometry.leg_lengths(pose)
-        goals = {c.device_id: c.counts(length) for c, length in zip(self.calibration, target)}
+        goals = self._counts_for(target)
         reset_force = self.desc.actuator.max_force
         with self._lock:
             self._tau = np.zeros(6)
-            self._goals = goals
-            self._currents = {i: mz.current_for_force_ma(reset_force) for i in self.ids}
+            self._goal_lengths = target
+            self._goal_force = np.full(6, reset_force)
             self._enabled, self._measured_counts = True, None
             self._last_step = time.monotonic() + self.config.reset_timeout_s  # no watchdog now
         tol = self.config.reset_tolerance_counts
@@ -310,14 +331,12 @@ class HardwareDevice(HapticDevice):
         with self._lock:
             tau, enabled, measured = self._tau, self._enabled, self._measured
         self.legs.step(tau, measured, enabled)
-        goals = {c.device_id: c.counts(length)
-                 for c, length in zip(self.calibration, self.legs.lengths)}
+        lengths = self.legs.lengths.copy()
         force = np.clip(np.abs(tau) + cfg.force_margin_n, cfg.min_force_n,
                         mz.stall_force_n(mz.MAX_CURRENT_MA))
-        currents = {i: mz.current_for_force_ma(f) for i, f in zip(self.ids, force.tolist())}
         with self._lock:
             if self._fault is None:
-                self._goals, self._currents = goals, currents
+                self._goal_lengths, self._goal_force = lengths, force
             self._last_step = time.monotonic()
         self._ticks += 1
         self._wait_for_deadline()
@@ -404,14 +423,20 @@ class HardwareDevice(HapticDevice):
         with self._lock:
             if self._enabled and time.monotonic() - self._last_step > self.config.watchdog_s:
                 self._enabled, self._off_pending = False, True
-            goals, currents, enabled = self._goals, self._currents, self._enabled
+            lengths, force, enabled = self._goal_lengths, self._goal_force, self._enabled
             off, self._off_pending = self._off_pending, False
         if off:
             self.bus.write_register(ir.BROADCAST_ID, ir.FORCE_ON_OFF, 0)
-        if enabled and goals is not None:
-            self.bus.sync_goal_positions(goals)
-            self.bus.sync_goal_currents(currents)
+        if enabled and lengths is not None:
+            self.bus.sync_goal_positions(self._counts_for(lengths))
+            self.bus.sync_goal_currents(self._currents_for(force))
         self._read_positions()
+
+    def _counts_for(self, lengths: np.ndarray) -> dict[int, int]:
+        return {c.device_id: c.counts(x) for c, x in zip(self.calibration, lengths.tolist())}
+
+    def _currents_for(self, force_n: np.ndarray) -> dict[int, int]:
+        return {i: mz.current_for_force_ma(f) for i, f in zip(self.ids, force_n.tolist())}
 
     def _close_ports(self) -> None:
         for port in (self.sensor, self.bus):

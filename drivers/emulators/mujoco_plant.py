@@ -94,6 +94,10 @@ class MujocoPlant:
         w = self.device.handle_wrench_true()
         return w + self._rng.normal(0.0, 1.0, 6) * self._noise_std
 
+    def pose(self) -> np.ndarray:
+        """The platform's true pose [m, rad] (ground truth for tests)."""
+        return self.device.pose()
+
     def apply_handle_wrench(self, wrench_world) -> None:
         """A simulated hand on the handle [N, N m], base frame (passed to the device)."""
         self.device.apply_handle_wrench(wrench_world)

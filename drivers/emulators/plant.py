@@ -143,15 +143,17 @@ class LockedPlant:
 
 
 class PlantClock:
-    """Steps a plant in real time in a background thread, `period_s` at a time.
+    """Steps a plant in real time in a background thread, `period_s` at a time,
+    sleeping at least `min_gap_s` between steps.
 
     A plant that raises stops the clock; the exception is kept in `error`
     (the emulators keep answering from the frozen state).
     """
 
-    def __init__(self, plant: Plant, period_s: float = 0.002) -> None:
+    def __init__(self, plant: Plant, period_s: float = 0.002, min_gap_s: float = 0.0002) -> None:
         self.plant = plant
         self.period_s = period_s
+        self.min_gap_s = min_gap_s  # least sleep between two steps [s]
         self.error: BaseException | None = None
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="plant-clock", daemon=True)
@@ -175,7 +177,9 @@ class PlantClock:
                 self.error = exc
                 return
             delay = next_t - time.monotonic()
-            if delay > 0:
-                self._stop.wait(delay)
-            elif delay < -0.1:
+            if delay < -0.1:
                 next_t = time.monotonic()  # fell behind: drop the backlog, stay real time
+            # Never step back to back: a clock catching up would re-take the plant lock
+            # before a woken emulator could, and a reply or sensor frame waiting on the
+            # lock would starve until the clock caught up (up to the 100 ms above).
+            self._stop.wait(max(delay, self.min_gap_s))

@@ -1,33 +1,36 @@
 """`--device emulated` runs the thesis teleoperation scenario headless to completion:
 the session engine, the scripted pilot and the haptic loop on the hardware backend,
-whose real drivers talk to the pty emulators. The emulated device keeps the wall
-clock (1 ms per tick), so the ~79 s mission takes ~80 s: marked slow."""
+whose real drivers talk through ptys to the emulators in their own process. The
+emulated device keeps the wall clock (1 ms per tick), so the ~79 s mission takes
+~80 s: marked slow (it runs in CI: no skip, no xfail)."""
 
 import pytest
 
-from app.devices.factory import open_device
-from app.haptics.safety import RUNNING
-from app.session.engine import DONE, SessionEngine
-from app.teleop.pilot import Pilot
-from app.teleop.pilot_operator import PilotOperator
-from app.teleop.world_file import load_world
+from app.devices.emulated import EmulatedHardwareDevice
+from app.session import headless
+from app.session.scenario import DeviceChoice, load_scenario, with_overrides
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
-    "not yet: the safety trips mid-mission (seen: an F/T frame gap > 100 ms after 11 s; "
-    "a bus reply timeout when other tests shared the 2 cores) under the in-process "
-    "emulation load"))
-def test_the_thesis_scenario_completes_on_the_emulated_hardware(desc):
-    world = load_world("thesis-course")
-    device = open_device("emulated", desc, seed=0)
-    try:
-        engine = SessionEngine(device, desc, world, operator=PilotOperator(Pilot(world)))
-        engine.run(120.0)
-        assert engine.loop.safety.state == RUNNING, engine.loop.safety.events
-        assert engine.state == DONE, engine.snapshot().status
-        metrics = engine.mission.metrics()
-        assert metrics["completed"] and metrics["collisions"] == 0
-        assert device.stats().loop_hz > 500
-    finally:
-        device.close()
+def test_the_thesis_scenario_completes_on_the_emulated_hardware(monkeypatch):
+    scenario = with_overrides(load_scenario("thesis-teleop"),
+                              device=DeviceChoice(backend="emulated"))
+    engines = []
+
+    def build(*args, **kwargs):
+        engines.append(headless.build_engine.__wrapped__(*args, **kwargs))
+        return engines[-1]
+
+    build.__wrapped__ = headless.build_engine
+    monkeypatch.setattr(headless, "build_engine", build)
+    metrics = headless.run_scenario(scenario)
+    device = engines[0].device
+    assert isinstance(device, EmulatedHardwareDevice)
+    stats = device.stats()
+    print(f"emulated thesis run: {metrics['duration_s']:.1f} s in {metrics['wall_time_s']:.1f} s "
+          f"wall, {stats.missed_deadlines} late periods, loop {stats.loop_hz:.0f} Hz, "
+          f"bus {stats.bus_hz:.1f} Hz (computed {device.bus_rate_hz:.1f} Hz)")
+    assert metrics["outcome"] == "ok", metrics["outcome"]
+    assert metrics["completed"] and metrics["collisions"] == 0, metrics
+    assert stats.loop_hz > 500
+    assert not device.hardware.alive  # closed with the run: no emulator process left

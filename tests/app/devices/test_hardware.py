@@ -45,16 +45,16 @@ def _wait(predicate, timeout_s=1.0):
 
 # -- open, check, configure -------------------------------------------------------------
 def test_open_checks_both_ports_and_configures_actuators_and_sensor(device):
-    emu = device.hardware
+    emu = device.hardware                          # the emulator process
     assert device.model_name.startswith("RFT80-6A01")
-    for a in emu.bus.actuators:
-        assert a.feedback_mode == ir.FEEDBACK_LOAD_ONLY
-        assert a.peek(ir.GOAL_SPEED) == mz.speed_raw(mz.NO_LOAD_SPEED_MPS)
-        assert a.peek(ir.GOAL_CURRENT) == mz.current_for_force_ma(8.0)
-    sensor = emu.sensor
-    assert sensor.streaming and sensor.rate_hz == 333
-    assert sensor.filter == (1, 5)                 # first-order low-pass, 100 Hz
-    assert _wait(lambda: np.any(sensor.bias != 0))  # tared (Set Bias has no reply)
+    for i in device.ids:
+        assert emu.peek(i, ir.FEEDBACK_RETURN_MODE) == ir.FEEDBACK_LOAD_ONLY
+        assert emu.peek(i, ir.GOAL_SPEED) == mz.speed_raw(mz.NO_LOAD_SPEED_MPS)
+        assert emu.peek(i, ir.GOAL_CURRENT) == mz.current_for_force_ma(8.0)
+    sensor = emu.sensor_state()
+    assert sensor["streaming"] and sensor["rate_hz"] == 333
+    assert sensor["filter"] == (1, 5)              # first-order low-pass, 100 Hz
+    assert _wait(lambda: np.any(emu.sensor_state()["bias"] != 0))  # tared (Set Bias: no reply)
 
 
 def test_a_missing_actuator_or_a_wrong_sensor_fails_the_open_naming_it(desc):
@@ -133,11 +133,11 @@ def test_commanded_forces_go_out_as_goal_positions_and_goal_currents(device, des
     lengths = device.read_leg_lengths()
     assert np.all(lengths > device.geometry.leg_lengths(device.geometry.home) + 1e-4)
     want = [c.counts(x) for c, x in zip(device.calibration, lengths)]
-    emu = device.hardware.bus
-    assert _wait(lambda: all(abs(a.peek(ir.GOAL_POSITION) - w) <= 40
-                             for a, w in zip(emu.actuators, want)))
+    emu = device.hardware
+    assert _wait(lambda: all(abs(emu.peek(i, ir.GOAL_POSITION) - w) <= 40
+                             for i, w in zip(device.ids, want)))
     current = mz.current_for_force_ma(abs(tau[0]) + device.config.force_margin_n)
-    assert [a.peek(ir.GOAL_CURRENT) for a in emu.actuators] == [current] * 6
+    assert [emu.peek(i, ir.GOAL_CURRENT) for i in device.ids] == [current] * 6
 
 
 # -- rates --------------------------------------------------------------------------------
@@ -145,14 +145,14 @@ def test_bus_rate_is_computed_from_baud_and_packets_and_enforced(device):
     expected = cycle_timing(57600, 115200, CycleSpec(write_goal_current=True)).max_rate_hz
     assert device.bus_rate_hz == pytest.approx(expected) == pytest.approx(29.3, abs=0.1)
     device.reset()
-    packets0, t0 = device.hardware.bus.commands, time.perf_counter()
+    packets0, t0 = device.hardware.bus_commands(), time.perf_counter()
     _steps(device, 600, device.legs.gravity_n)
     wall = time.perf_counter() - t0
     stats = device.stats()
     assert device.time == pytest.approx(0.6)
     assert wall >= 0.599                       # step() keeps the 1 ms wall-clock period
     assert stats.loop_hz > 500
-    cycles = (device.hardware.bus.commands - packets0) / 8  # 2 sync writes + 6 loads
+    cycles = (device.hardware.bus_commands() - packets0) / 8  # 2 sync writes + 6 loads
     assert 0.7 * expected * wall <= cycles <= expected * wall + 2
     with pytest.raises(InputError, match="bus rate"):
         HardwareDevice(device.desc, "unused", "unused", HardwareConfig(bus_rate_hz=40.0))
@@ -173,8 +173,8 @@ def test_a_missed_deadline_streak_faults_then_forces_off(device):
     assert "missed 20 control deadlines" in device.fault
     with pytest.raises(DeviceError, match="deadlines"):
         device.read_leg_lengths()
-    emu = device.hardware.bus
-    assert _wait(lambda: all(a.peek(ir.FORCE_ON_OFF) == 0 for a in emu.actuators), 2.0)
+    emu = device.hardware
+    assert _wait(lambda: all(emu.peek(i, ir.FORCE_ON_OFF) == 0 for i in device.ids), 2.0)
     assert device.forced_off_after_fault
 
 
@@ -185,7 +185,7 @@ def test_a_vanished_port_puts_the_loop_in_the_safe_state_with_the_reason(device,
     loop.reset()
     samples = [loop.tick() for _ in range(100)]
     assert samples[-1].safety_state == RUNNING
-    getattr(device.hardware, port).vanish()
+    device.hardware.vanish(port)
     samples = [loop.tick() for _ in range(800)]      # hold 0.5 s, then off
     assert loop.safety.state == OFF
     reason = loop.safety.events[0].reason
@@ -206,3 +206,48 @@ def test_closed_loop_hold_of_home_through_the_full_stack(device, desc):
     assert np.max(np.abs(true_offset[:3])) < 1e-3      # and the emulated platform is there
     assert np.max(np.abs(true_offset[3:])) < 0.01
     assert device.stats().loop_hz > 500
+
+
+# -- the emulator process -------------------------------------------------------------------
+def _gone(pid):
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def test_the_emulators_run_in_their_own_process_and_close_stops_it(desc):
+    device = EmulatedHardwareDevice(desc, seed=1)
+    pid = device.hardware.pid
+    import os
+
+    assert pid != os.getpid() and device.hardware.alive
+    device.reset()
+    device.apply_handle_wrench(np.array([0.0, 0.0, -5.0, 0, 0, 0]))  # side channel: a hand
+    _steps(device, 200, device.legs.gravity_n)
+    assert device.true_pose()[2] < device.geometry.home[2]            # pushed down
+    device.close()
+    assert _wait(lambda: _gone(pid), 3.0)
+
+
+def test_a_dead_emulator_process_is_a_device_fault_and_a_failed_open_leaves_no_process(desc):
+    device = EmulatedHardwareDevice(desc, seed=1)
+    try:
+        device.reset()
+        device.hardware._process.kill()
+        with pytest.raises(DeviceError):
+            for _ in range(300):
+                device.read_leg_lengths()
+                device.read_wrench()
+                device.step()
+    finally:
+        device.close()
+    from drivers.emulators import process
+
+    before = set(process.mp.active_children())
+    with pytest.raises(DeviceError, match="RFT80-6A01.*expected RFT40"):
+        EmulatedHardwareDevice(desc, config=HardwareConfig(sensor_model="RFT40"))
+    assert not set(process.mp.active_children()) - before
