@@ -6,8 +6,6 @@ Each plot is re-sent whole on every frame (uPlot has no append); at 30 Hz and
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 import viser
 import viser.uplot as up
@@ -29,11 +27,17 @@ PLOTS = {
 
 
 class Plots:
-    """The plot widgets (in the current GUI container) and their data window."""
+    """The plot widgets (in the current GUI container) and their data window.
+
+    The window is a preallocated array per plot, shifted by one row when full,
+    so a frame costs a memmove, not a list-to-array conversion.
+    """
 
     def __init__(self, server: viser.ViserServer, maxlen: int = 300) -> None:
-        self.t: deque = deque(maxlen=maxlen)
-        self.rows: dict[str, deque] = {k: deque(maxlen=maxlen) for k in PLOTS}
+        self.maxlen = maxlen
+        self.t = np.zeros(maxlen)
+        self.rows = {k: np.zeros((maxlen, len(labels))) for k, (labels, _) in PLOTS.items()}
+        self.n = 0
         self.handles = {}
         for title, (labels, _) in PLOTS.items():
             series = (up.Series(label="t [s]"),) + tuple(
@@ -44,23 +48,24 @@ class Plots:
                 scales={"x": up.Scale(time=False, auto=True)}, legend=up.Legend(show=True))
 
     def clear(self) -> None:
-        self.t.clear()
-        for rows in self.rows.values():
-            rows.clear()
+        self.n = 0
 
     def update(self, snap) -> None:
-        if self.t and snap.t < self.t[-1]:
-            self.clear()   # reset or a new world: time went back
-        if self.t and snap.t == self.t[-1]:
+        n = self.n
+        if n and snap.t < self.t[n - 1]:
+            n = 0          # reset or a new world: time went back
+        elif n and snap.t == self.t[n - 1]:
             return         # paused: nothing new to draw
-        self.t.append(snap.t)
-        while self.t and self.t[0] < snap.t - WINDOW_S:
-            self.t.popleft()
+        if n == self.maxlen:
+            self.t[:-1] = self.t[1:]
             for rows in self.rows.values():
-                rows.popleft()
+                rows[:-1] = rows[1:]
+            n -= 1
+        self.t[n] = snap.t
         for title, (_, extract) in PLOTS.items():
-            self.rows[title].append(extract(snap))
-        t = np.array(self.t)
+            self.rows[title][n] = extract(snap)
+        self.n = n = n + 1
+        first = int(np.searchsorted(self.t[:n], snap.t - WINDOW_S))
+        t = self.t[first:n]
         for title, handle in self.handles.items():
-            values = np.array(self.rows[title]).T
-            handle.data = (t, *values)
+            handle.data = (t, *self.rows[title][first:n].T)
