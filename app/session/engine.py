@@ -92,6 +92,8 @@ class SessionEngine:
         self.live_hand.release()
         self.state = READY
         self.ticks = 0
+        self.mission_time = 0.0  # [s] spent running
+        self._world_phase = 0
         self._feedback_force = np.zeros(2)
         self._force_from = self._force_to = np.zeros(2)
         self._last_scan = None
@@ -172,16 +174,24 @@ class SessionEngine:
         return self.loop.t
 
     def step(self) -> None:
-        """One haptic tick (and the world's turn every `world_ticks`)."""
-        if self.state not in (RUNNING, STOPPED):
-            return
-        if self.ticks % self.world_ticks == 0:
-            self._world_step()
-        a = (self.ticks % self.world_ticks + 1) / self.world_ticks
-        force = self._force_from + a * (self._force_to - self._force_from)
+        """One haptic tick, in every state: the device is live (a real one must be held, and
+        the handle can be felt while ready or paused). The world and the mission clock
+        advance only once started (the world also after an e-stop or the goal, so the
+        robot stops physically)."""
+        world_live = self.state in (RUNNING, STOPPED, DONE)
+        if world_live:
+            if self._world_phase == 0:
+                self._world_step()
+            self._world_phase = (self._world_phase + 1) % self.world_ticks
+            a = (self._world_phase or self.world_ticks) / self.world_ticks
+            force = self._force_from + a * (self._force_to - self._force_from)
+        else:
+            force = self._force_to
         self._feedback_force = force
         self.sample = self.loop.tick(np.array([force[0], force[1], 0.0, 0.0, 0.0, 0.0]))
         self.ticks += 1
+        if self.state == RUNNING:
+            self.mission_time += self.device.period
         if self.on_tick is not None:
             self.on_tick(self)
 
@@ -196,8 +206,10 @@ class SessionEngine:
             self.world.set_command(0.0, 0.0)
         self.world.step(dt)
         force = self._feedback_force
-        self.mission.update(self.t, dt, self.world.robot_pose, self.world.clearance,
-                            math.hypot(force[0], force[1]), self.world.collisions)
+        if self.state == RUNNING:
+            self.mission.update(self.mission_time, dt, self.world.robot_pose,
+                                self.world.clearance, math.hypot(force[0], force[1]),
+                                self.world.collisions)
         if self.mission.completed and self.state == RUNNING:
             self.state = DONE
             self.world.set_command(0.0, 0.0)
@@ -237,7 +249,7 @@ class SessionEngine:
         safety = loop.safety
         status = self._status()
         return Snapshot(
-            t=self.t, state=self.state, status=status,
+            t=self.mission_time, state=self.state, status=status,
             controller=DISPLAY_NAMES[self.haptic.controller],
             gains_preset=self.gains_preset,
             pose=s.pose, reference=s.reference.pose, tracking_error=s.tracking_error,
@@ -260,7 +272,7 @@ class SessionEngine:
 
     def _status(self) -> str:
         safety = self.loop.safety
-        text = f"{self.state}, t = {self.t:.1f} s, device {safety.state}"
+        text = f"{self.state}, t = {self.mission_time:.1f} s, device {safety.state}"
         if safety.last_reason and not safety.running:
             text += f" ({safety.last_reason})"
         return text

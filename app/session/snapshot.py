@@ -16,7 +16,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Snapshot:
-    t: float                           # session time [s]
+    t: float                           # mission time [s]: time spent running
     state: str                         # ready | running | paused | stopped | done
     status: str                        # one line for the status bar
     # device

@@ -24,15 +24,22 @@ def ticks(engine, seconds):
 
 
 def test_ready_until_started_then_paused_and_resumed(engine):
+    """The device is live in every state; the world and the mission clock only once started."""
     assert engine.state == READY
-    ticks(engine, 0.05)
-    assert engine.t == 0.0
+    engine.set_hand_target((0.018, 0.0))
+    ticks(engine, 0.5)
+    assert engine.mission_time == 0.0 and engine.t == pytest.approx(0.5)
+    assert engine.snapshot().handle_xy[0] > 0.003  # the handle moves under the hand
+    assert engine.world.robot_pose == engine.world_spec.start_pose
     engine.start()
-    ticks(engine, 0.05)
-    assert engine.state == RUNNING and engine.t == pytest.approx(0.05)
+    ticks(engine, 0.5)
+    assert engine.state == RUNNING and engine.mission_time == pytest.approx(0.5)
+    moved = engine.world.robot_pose
+    assert moved != engine.world_spec.start_pose
     engine.pause()
-    ticks(engine, 0.05)
-    assert engine.state == PAUSED and engine.t == pytest.approx(0.05)
+    ticks(engine, 0.2)
+    assert engine.state == PAUSED and engine.mission_time == pytest.approx(0.5)
+    assert engine.world.robot_pose == moved
 
 
 def test_live_hand_forward_drives_the_robot_forward_and_release_stops_it(engine):
@@ -93,5 +100,5 @@ def test_reset_returns_to_the_start(engine):
     engine.set_hand_target((0.018, 0.0))
     ticks(engine, 1.5)
     engine.reset()
-    assert engine.state == READY and engine.t == 0.0
+    assert engine.state == READY and engine.t == 0.0 and engine.mission_time == 0.0
     assert engine.world.robot_pose == engine.world_spec.start_pose
