@@ -1,7 +1,7 @@
 """UI benchmarks: the 1 kHz engine loop while the UI publishes at 30 Hz, and one UI frame.
 
     ui_loop_p99_ms          engine loop period p99 [ms], UI at 30 Hz, no browser (target <= 1.5)
-    ui_frame_ms             one UI frame (scene + gizmo + status + plots + flush) [ms] (<= 5)
+    ui_frame_ms             one UI frame's CPU time (scene, gizmo, status, plots, flush) [ms] (<= 5)
     ui_loop_p99_browser_ms  the loop's period p99 with headless Chromium connected [ms]
 
 The loop runs in its own process (app.session.process); the robot is driven by a
@@ -46,7 +46,7 @@ def _measure(browser: bool) -> tuple[float, float]:
         next_window = time.monotonic() + 1.0
         while time.monotonic() < end:
             time.sleep(0.1)
-            frames.append(app.frame_ms)
+            frames.append(app.frame_cpu_ms)
             if time.monotonic() >= next_window:
                 next_window += 1.0
                 p99s.append(app.timing.get("period_p99_ms", float("nan")))

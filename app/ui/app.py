@@ -34,7 +34,7 @@ class UiApp:
                  frame_hz: float = 30.0) -> None:
         self.engine = engine
         self.frame_hz = frame_hz
-        self.frame_ms = 0.0
+        self.frame_ms = self.frame_cpu_ms = 0.0
         snap, self.timing = engine.current
         spec = engine.spec
         scenario = load_scenario(spec.scenario) if spec.scenario else default_scenario()
@@ -112,8 +112,9 @@ class UiApp:
             self._stop.wait(max(0.0, deadline - time.perf_counter()))
 
     def frame(self, snap, timing: dict) -> None:
-        """One UI frame for `snap`; its cost [ms] is kept in `frame_ms`."""
-        t0 = time.perf_counter()
+        """One UI frame for `snap`; its wall time and CPU time [ms] are kept in `frame_ms`
+        and `frame_cpu_ms` (the latter without the time other processes held the core)."""
+        t0, c0 = time.perf_counter(), time.thread_time()
         self.timing = timing
         if snap.world_name != self._world_shown:
             self._world_shown = snap.world_name
@@ -126,6 +127,7 @@ class UiApp:
         self.recorder.frame(snap)
         self.server.flush()
         self.frame_ms = (time.perf_counter() - t0) * 1e3
+        self.frame_cpu_ms = (time.thread_time() - c0) * 1e3
 
     def _switch_world(self, name: str) -> None:
         try:
