@@ -29,8 +29,12 @@ the next 1 ms deadline. The bus runs in its own thread, one cycle = sync
 write of the six goal positions and of the six goal currents, then six
 present-position loads, at `bus_rate_hz`, computed from the baud rate and
 packet sizes by `drivers.bus_timing` (162 bytes and 6 exchanges a cycle:
-34 ms, 29 Hz at 57600 bps; 20 ms, 50 Hz at 115200 bps) and never exceeded. The F/T sensor streams
-on its own UART (333 Hz at 115200 bps), read without waiting by `read_wrench`.
+34 ms, 29 Hz at 57600 bps; 20 ms, 50 Hz at 115200 bps) and never exceeded; it
+converts the latest goal lengths and forces to counts and currents itself, once
+a cycle, so the 1 ms `step` does not. A reply is awaited for the exchange's wire
+time, the turnaround and a scheduling margin (`bus_timing.reply_timeout_s`:
+34 ms at 57600 bps); the thread runs at nice -10 where allowed. The F/T sensor
+streams on its own UART (333 Hz at 115200 bps), read without waiting by `read_wrench`.
 
 Safety. Any driver error, a sensor silent for `sensor_timeout_s`, or
 `max_late_streak` consecutive periods each overrunning by more than
@@ -47,6 +51,7 @@ then hold their last goal until their power is cut.
 from __future__ import annotations
 
 import contextlib
+import os
 import threading
 import time
 from collections.abc import Sequence
@@ -76,6 +81,7 @@ from drivers.mightyzap import MightyZapBus
 from drivers.rft import RftSensor
 
 PERIOD_S = 0.001
+BUS_THREAD_NICE = -10  # the bus thread's priority, where allowed (it waits for replies)
 
 
 @dataclass(frozen=True)
@@ -398,6 +404,9 @@ class HardwareDevice(HapticDevice):
             self._bus_cycles += 1
 
     def _run_bus(self) -> None:
+        with contextlib.suppress(OSError):  # not allowed: the default priority
+            # This thread only (Linux nices threads): its replies have deadlines.
+            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), BUS_THREAD_NICE)
         cycle = 1.0 / self.bus_rate_hz
         next_t = time.perf_counter()
         try:

@@ -16,7 +16,10 @@ Writes into the output directory:
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -29,6 +32,7 @@ from app.session.recording import Recorder, column
 from app.session.scenario import Scenario
 
 WALL_CLOCK_METRICS = ("realtime_factor", "wall_time_s")
+PACED_NICE = -10  # a paced run's loop thread [nice]
 
 
 def run_scenario(scenario: Scenario, out: Path | None = None,
@@ -39,8 +43,9 @@ def run_scenario(scenario: Scenario, out: Path | None = None,
     engine.on_tick = recorder.sample
     start = time.perf_counter()
     try:
-        engine.run(scenario.duration, stop_at_goal=scenario.stop_at_goal,
-                   progress=(lambda t: progress(t, scenario.duration)) if progress else None)
+        with _real_time_priority(scenario.device.backend != "sim"):
+            engine.run(scenario.duration, stop_at_goal=scenario.stop_at_goal,
+                       progress=(lambda t: progress(t, scenario.duration)) if progress else None)
     finally:
         wall = time.perf_counter() - start
         engine.device.close()
@@ -48,6 +53,26 @@ def run_scenario(scenario: Scenario, out: Path | None = None,
     if out is not None:
         write_outputs(out, engine, recorder, metrics)
     return metrics
+
+
+@contextlib.contextmanager
+def _real_time_priority(paced: bool, nice: int = PACED_NICE):
+    """A paced device (the hardware backends wait for the wall clock in `step`) runs
+    this thread ahead of ordinary processes for the CPU, where allowed, as the UI's
+    engine process does; restored afterwards. Unpaced (sim) runs are left alone."""
+    tid = threading.get_native_id()
+    try:
+        before = os.getpriority(os.PRIO_PROCESS, tid) if paced else None
+        if paced:
+            os.setpriority(os.PRIO_PROCESS, tid, nice)  # this thread only, on Linux
+    except OSError:
+        before = None  # not allowed: the default priority
+    try:
+        yield
+    finally:
+        if before is not None:
+            with contextlib.suppress(OSError):
+                os.setpriority(os.PRIO_PROCESS, tid, before)
 
 
 def session_metrics(engine, recorder: Recorder, wall_s: float) -> dict:

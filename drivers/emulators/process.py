@@ -28,8 +28,10 @@ from __future__ import annotations
 
 import contextlib
 import multiprocessing as mp
+import os
 import sys
 import threading
+import weakref
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -42,6 +44,9 @@ from drivers.emulators.plant import Plant
 # The child's threads are I/O bound but for the plant step: a short switch
 # interval lets a woken emulator answer within ~0.5 ms instead of up to 5 ms.
 CHILD_SWITCH_INTERVAL_S = 0.0005
+# The child stands in for microcontrollers that are never descheduled: ahead of
+# ordinary processes for the CPU, where allowed (as the session's engine process).
+CHILD_NICE = -10
 
 
 class EmulatorError(RuntimeError):
@@ -69,6 +74,7 @@ class EmulatorProcess:
         self._rpc = threading.Lock()
         self._conn = None
         self._process = None
+        self._finalizer: weakref.finalize | None = None
         self.actuator_port = self.sensor_port = ""
 
     # -- lifecycle -------------------------------------------------------------------
@@ -80,6 +86,8 @@ class EmulatorProcess:
             args=(child, self._spec, self._hand, self._pose, self._failed))
         self._process.start()
         child.close()  # ours is closed: the child sees EOF if this process dies
+        # Stopped also when this object is dropped unclosed (an open that failed midway).
+        self._finalizer = weakref.finalize(self, _shutdown, self._process, parent)
         try:
             if not parent.poll(self.start_timeout_s):
                 raise EmulatorError(f"emulator process did not start within "
@@ -100,22 +108,11 @@ class EmulatorProcess:
 
     def stop(self) -> None:
         """Ask the child to stop, then terminate/kill it if it does not; idempotent."""
-        process, conn = self._process, self._conn
-        if process is None:
+        if self._finalizer is None:
             return
-        if conn is not None:
-            with contextlib.suppress(OSError, ValueError):  # child already gone
-                conn.send(("stop",))
-        process.join(3.0)
-        if process.is_alive():
-            process.terminate()
-            process.join(2.0)
-        if process.is_alive():
-            process.kill()
-            process.join(2.0)
-        if conn is not None:
-            conn.close()
-        self._conn = None
+        with self._rpc:
+            self._finalizer()
+            self._conn = None
 
     def __enter__(self) -> EmulatorProcess:
         return self.start()
@@ -189,6 +186,19 @@ class EmulatorProcess:
         return value
 
 
+def _shutdown(process, conn) -> None:
+    with contextlib.suppress(OSError, ValueError):  # the child is already gone
+        conn.send(("stop",))
+    process.join(3.0)
+    if process.is_alive():
+        process.terminate()
+        process.join(2.0)
+    if process.is_alive():
+        process.kill()
+        process.join(2.0)
+    conn.close()
+
+
 # -- the child ---------------------------------------------------------------------------
 class _SharedIOPlant:
     """The plant with the hand wrench applied before, and the pose published after, each step."""
@@ -223,6 +233,8 @@ class _SharedIOPlant:
 def serve(conn, spec: dict, hand, pose, failed) -> None:
     """The child's main: start the emulators, answer queries until told to stop."""
     sys.setswitchinterval(CHILD_SWITCH_INTERVAL_S)
+    with contextlib.suppress(OSError):  # not allowed: run at the default priority
+        os.nice(CHILD_NICE)             # before the threads start: they inherit it
     try:
         plant = _SharedIOPlant(spec["plant_factory"](), hand, pose)
         hw = EmulatedHardware(plant, spec["ids"], spec["truths"], bus_baud=spec["bus_baud"],
