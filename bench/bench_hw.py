@@ -1,6 +1,6 @@
 """The haptic loop against the emulators: the real driver stack and hardware backend,
-`HapticLoop` from `build_loop`, the MuJoCo plant behind the pty emulators, all in
-this process (2 cores shared). Figures: control ticks per wall second (1000 is
+`HapticLoop` from `build_loop` in this process, the MuJoCo plant behind the pty
+emulators in their own (2 cores shared). Figures: control ticks per wall second (1000 is
 the target, `step` never runs faster) and bus cycles per wall second (the
 computed maximum at 57600 bps is ~29.3 Hz with goal currents).
 """

@@ -55,20 +55,18 @@ import os
 import threading
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from app.device import HapticDevice, WrenchReading
 from app.device_file import DeviceDescription
-from app.devices.virtual_legs import VirtualLegConfig, VirtualLegs
+from app.devices.hardware_config import HardwareConfig, HardwareStats, nominal_calibration
+from app.devices.virtual_legs import VirtualLegs
 from app.errors import DeviceError, InputError
 from app.kinematics import StewartGeometry
 from drivers import ir_protocol as ir
 from drivers import mightyzap_model as mz
 from drivers.bus_timing import (
-    DEFAULT_TURNAROUND_S,
-    SCHEDULING_MARGIN_S,
     CycleSpec,
     CycleTiming,
     cycle_timing,
@@ -84,61 +82,13 @@ PERIOD_S = 0.001
 BUS_THREAD_NICE = -10  # the bus thread's priority, where allowed (it waits for replies)
 
 
-@dataclass(frozen=True)
-class HardwareConfig:
-    bus_baud: int = 57600                    # actuator RS-485 [bps]
-    sensor_baud: int = 115200                # F/T UART [bps]
-    sensor_rate_hz: int = 333                # F/T output rate (333 is the most 115200 bps allows)
-    sensor_filter_hz: int | None = 100       # sensor low-pass cutoff [Hz], None = off
-    sensor_model: str | None = "RFT80-6A01"  # model-name prefix to insist on (dividers 50/1000)
-    bus_timeout_s: float | None = None       # reply timeout per request [s]; None = computed
-    scheduling_margin_s: float = SCHEDULING_MARGIN_S  # of the computed reply timeout [s]
-    bus_retries: int = 1
-    turnaround_s: float = DEFAULT_TURNAROUND_S  # per exchange, return delay + adapter [s]
-    bus_rate_hz: float | None = None         # bus cycles [Hz]; None = the computed maximum
-    goal_speed_mps: float = mz.NO_LOAD_SPEED_MPS  # servo speed limit [m/s]
-    force_margin_n: float = 20.0             # goal current: stall force >= |tau| + margin [N]
-    min_force_n: float = 8.0                 # ... and >= this [N]
-    late_tolerance_s: float = 0.002          # a period overrunning by more is a missed deadline
-    max_late_streak: int = 20                # consecutive missed deadlines -> fault
-    hold_s: float = 0.5                      # after a fault: hold, then force off [s]
-    watchdog_s: float = 1.0                  # no `step` for this long -> forces off [s]
-    sensor_timeout_s: float = 0.1            # no F/T frame for this long -> fault [s]
-    reset_timeout_s: float = 5.0             # to reach the reset pose [s]
-    reset_tolerance_counts: int = 1          # reached = within this many counts
-    legs: VirtualLegConfig = VirtualLegConfig()
-
-
-@dataclass(frozen=True)
-class HardwareStats:
-    ticks: int              # control periods since reset
-    wall_s: float           # wall time since reset [s]
-    bus_cycles: int         # bus cycles since reset
-    missed_deadlines: int
-
-    @property
-    def loop_hz(self) -> float:
-        return self.ticks / self.wall_s if self.wall_s > 0 else 0.0
-
-    @property
-    def bus_hz(self) -> float:
-        return self.bus_cycles / self.wall_s if self.wall_s > 0 else 0.0
-
-
-def nominal_calibration(desc: DeviceDescription, ids: Sequence[int] = (1, 2, 3, 4, 5, 6)
-                        ) -> tuple[LegCalibration, ...]:
-    """The datasheet map for every leg: count 0 at the short stroke end, 4095 at the long."""
-    act = desc.actuator
-    return tuple(LegCalibration.nominal(leg, i, act.min_length, act.max_length)
-                 for leg, i in enumerate(ids))
-
-
 class HardwareDevice(HapticDevice):
     """The real device on `actuators_port` and `ft_port`; open, checked and configured here."""
 
     def __init__(self, desc: DeviceDescription, actuators_port: str, ft_port: str,
-                 config: HardwareConfig = HardwareConfig(),
+                 config: HardwareConfig | None = None,
                  calibration: Sequence[LegCalibration] | None = None) -> None:
+        config = config or HardwareConfig()
         self.desc, self.config = desc, config
         self.period = PERIOD_S
         self.calibration = tuple(calibration or nominal_calibration(desc))
@@ -173,6 +123,7 @@ class HardwareDevice(HapticDevice):
         self._late_streak = 0
         self._t0 = self._deadline = time.perf_counter()
         self._last_frame_t = time.monotonic()
+        self._empty_polls = 0  # reads without a frame since the last one
         self._wrench = WrenchReading(np.zeros(6))
         self.forced_off_after_fault = False
         self.bus: MightyZapBus | None = None
@@ -310,11 +261,15 @@ class HardwareDevice(HapticDevice):
             raise self._failed(f"F/T sensor: {exc}") from None
         now = time.monotonic()
         if samples:
-            self._last_frame_t = now
+            self._last_frame_t, self._empty_polls = now, 0
             self._wrench = WrenchReading(samples[-1].wrench, tuple(samples[-1].overload))
         elif now - self._last_frame_t > self.config.sensor_timeout_s:
+            # The empty polls tell a silent sensor (~1 a period) from a stalled loop (few).
             raise self._failed(f"F/T sensor on {self.sensor.port.path}: no frame for "
-                               f"{(now - self._last_frame_t) * 1e3:.0f} ms")
+                               f"{(now - self._last_frame_t) * 1e3:.0f} ms "
+                               f"({self._empty_polls + 1} empty polls)")
+        else:
+            self._empty_polls += 1
         return self._wrench
 
     def command_leg_forces(self, tau: np.ndarray) -> None:

@@ -1,0 +1,62 @@
+"""The hardware backend's parameters (`HardwareConfig`), run figures (`HardwareStats`)
+and the nominal counts map; see `app.devices.hardware` for what they mean."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from app.device_file import DeviceDescription
+from app.devices.virtual_legs import VirtualLegConfig
+from drivers import mightyzap_model as mz
+from drivers.bus_timing import DEFAULT_TURNAROUND_S, SCHEDULING_MARGIN_S
+from drivers.calibration import LegCalibration
+
+
+@dataclass(frozen=True)
+class HardwareConfig:
+    bus_baud: int = 57600                    # actuator RS-485 [bps]
+    sensor_baud: int = 115200                # F/T UART [bps]
+    sensor_rate_hz: int = 333                # F/T output rate (333 is the most 115200 bps allows)
+    sensor_filter_hz: int | None = 100       # sensor low-pass cutoff [Hz], None = off
+    sensor_model: str | None = "RFT80-6A01"  # model-name prefix to insist on (dividers 50/1000)
+    bus_timeout_s: float | None = None       # reply timeout per request [s]; None = computed
+    scheduling_margin_s: float = SCHEDULING_MARGIN_S  # of the computed reply timeout [s]
+    bus_retries: int = 1
+    turnaround_s: float = DEFAULT_TURNAROUND_S  # per exchange, return delay + adapter [s]
+    bus_rate_hz: float | None = None         # bus cycles [Hz]; None = the computed maximum
+    goal_speed_mps: float = mz.NO_LOAD_SPEED_MPS  # servo speed limit [m/s]
+    force_margin_n: float = 20.0             # goal current: stall force >= |tau| + margin [N]
+    min_force_n: float = 8.0                 # ... and >= this [N]
+    late_tolerance_s: float = 0.002          # a period overrunning by more is a missed deadline
+    max_late_streak: int = 20                # consecutive missed deadlines -> fault
+    hold_s: float = 0.5                      # after a fault: hold, then force off [s]
+    watchdog_s: float = 1.0                  # no `step` for this long -> forces off [s]
+    sensor_timeout_s: float = 0.1            # no F/T frame for this long -> fault [s]
+    reset_timeout_s: float = 5.0             # to reach the reset pose [s]
+    reset_tolerance_counts: int = 1          # reached = within this many counts
+    legs: VirtualLegConfig = VirtualLegConfig()
+
+
+@dataclass(frozen=True)
+class HardwareStats:
+    ticks: int              # control periods since reset
+    wall_s: float           # wall time since reset [s]
+    bus_cycles: int         # bus cycles since reset
+    missed_deadlines: int
+
+    @property
+    def loop_hz(self) -> float:
+        return self.ticks / self.wall_s if self.wall_s > 0 else 0.0
+
+    @property
+    def bus_hz(self) -> float:
+        return self.bus_cycles / self.wall_s if self.wall_s > 0 else 0.0
+
+
+def nominal_calibration(desc: DeviceDescription, ids: Sequence[int] = (1, 2, 3, 4, 5, 6)
+                        ) -> tuple[LegCalibration, ...]:
+    """The datasheet map for every leg: count 0 at the short stroke end, 4095 at the long."""
+    act = desc.actuator
+    return tuple(LegCalibration.nominal(leg, i, act.min_length, act.max_length)
+                 for leg, i in enumerate(ids))
