@@ -11,12 +11,14 @@ memory, standing in for a real hand on the handle, so scripted operators
 work as on the simulated device. The emulators run in their own process so
 that the control loop and the bus thread here do not compete with them for
 one GIL (in one process that made replies and sensor frames late enough to
-trip the safety).
+trip the safety). Only inside a daemon process (the UI's engine process), which
+multiprocessing forbids to start children, do they run as threads here instead.
 """
 
 from __future__ import annotations
 
 import functools
+import multiprocessing
 from collections.abc import Sequence
 
 import numpy as np
@@ -25,6 +27,7 @@ from app.device_file import DeviceDescription
 from app.devices.hardware import HardwareConfig, HardwareDevice, nominal_calibration
 from app.errors import DeviceError
 from drivers.calibration import LegCalibration
+from drivers.emulators.hardware import EmulatedHardware
 from drivers.emulators.process import EmulatorError, EmulatorProcess
 
 EMULATOR_CHECK_TICKS = 10  # check the emulator process every 10 periods (10 ms)
@@ -40,13 +43,21 @@ class EmulatedHardwareDevice(HardwareDevice):
 
         config = config or HardwareConfig()
         legs = tuple(calibration or nominal_calibration(desc))
-        self.hardware = EmulatorProcess(
-            functools.partial(MujocoPlant, desc, seed=seed), [c.device_id for c in legs], legs,
-            bus_baud=config.bus_baud, sensor_baud=config.sensor_baud)
-        try:
-            self.hardware.start()
-        except EmulatorError as exc:
-            raise DeviceError(f"emulated hardware: {exc}") from None
+        ids = [c.device_id for c in legs]
+        if multiprocessing.current_process().daemon:
+            # A daemon process (the UI's engine process) may not start children:
+            # the emulators run as threads here, sharing this process's GIL.
+            self.hardware = EmulatedHardware(MujocoPlant(desc, seed=seed), ids, legs,
+                                             bus_baud=config.bus_baud,
+                                             sensor_baud=config.sensor_baud).start()
+        else:
+            self.hardware = EmulatorProcess(
+                functools.partial(MujocoPlant, desc, seed=seed), ids, legs,
+                bus_baud=config.bus_baud, sensor_baud=config.sensor_baud)
+            try:
+                self.hardware.start()
+            except EmulatorError as exc:
+                raise DeviceError(f"emulated hardware: {exc}") from None
         self._emulator_check = 0
         try:
             super().__init__(desc, self.hardware.actuator_port, self.hardware.sensor_port,

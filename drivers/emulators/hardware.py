@@ -57,6 +57,16 @@ class EmulatedHardware:
         clock_error = self.clock.error if self.clock else None
         return self.bus.error or self.sensor.error or clock_error
 
+    def apply_handle_wrench(self, wrench_world) -> None:
+        """A simulated hand on the handle [N, N m], base frame (plants that have one)."""
+        with self.plant.lock:
+            self.plant.inner.apply_handle_wrench(wrench_world)
+
+    def true_pose(self):
+        """The platform's true pose [m, rad] (plants that have one)."""
+        with self.plant.lock:
+            return self.plant.inner.pose()
+
     def start(self) -> EmulatedHardware:
         self.bus.start()
         self.sensor.start()
