@@ -64,11 +64,17 @@ def build_engine(scenario: Scenario, device: HapticDevice | None = None) -> Sess
     feedback = FeedbackConfig(enabled=scenario.feedback_enabled,
                               max_force_n=scenario.feedback_max_force,
                               influence_distance_m=scenario.influence_distance)
+    owned = device is None
     device = device or open_scenario_device(scenario, desc)
-    operator = make_operator(scenario, world, mapping, device.period,
-                             haptic.admittance.stiffness[0])
-    engine = SessionEngine(device, desc, world, haptic, mapping, feedback, operator,
-                           seed=scenario.seed, feedback_gain=scenario.feedback_gain)
+    try:
+        operator = make_operator(scenario, world, mapping, device.period,
+                                 haptic.admittance.stiffness[0])
+        engine = SessionEngine(device, desc, world, haptic, mapping, feedback, operator,
+                               seed=scenario.seed, feedback_gain=scenario.feedback_gain)
+    except BaseException:
+        if owned:  # ours to release: ports, emulator processes
+            device.close()
+        raise
     engine.gains_preset = scenario.gains_preset
     engine.scenario = scenario
     return engine
