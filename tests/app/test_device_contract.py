@@ -55,7 +55,7 @@ def test_reset_to_another_reachable_pose(device, geometry):
 def test_step_advances_time_by_one_period(device):
     device.reset()
     assert 0 < device.period <= 0.01
-    for k in range(5):
+    for _ in range(5):
         device.command_leg_forces(np.full(6, 1.0))
         device.step()
     assert device.time == pytest.approx(5 * device.period)
