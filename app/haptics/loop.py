@@ -86,6 +86,7 @@ class HapticLoop:
         self._lengths = None
         self._leg_velocity = np.zeros(6)
         self._jacobian = None
+        self._fk_lengths: list[float] | None = None  # the lengths the pose was solved for
         self.hand_wrench_applied = _ZERO6  # what the simulated hand pushed with last tick
 
     # -- start ------------------------------------------------------------------
@@ -163,8 +164,10 @@ class HapticLoop:
             ref = Reference(pose, _ZERO6, _ZERO6)
         if safety.running:
             try:
-                _, J = self.geometry.lengths_and_jacobian(pose)
-                self._jacobian = J  # at this pose: the next tick's FK starts here
+                J = self._jacobian
+                if J is None:
+                    _, J = self.geometry.lengths_and_jacobian(pose)
+                    self._jacobian = J  # at this pose: the next tick's FK starts here
                 control = self.controller.step(dt, pose, ref.pose, ref.velocity,
                                                ref.acceleration, J)
                 self._velocity = control.x2_hat
@@ -199,11 +202,15 @@ class HapticLoop:
         reason = self.geometry.stroke_violation(values)
         if reason:
             return f"platform left the workspace: {reason}"
+        if values == self._fk_lengths and self._jacobian is not None:
+            return None  # the same encoder counts as last tick: the same pose and Jacobian
         try:
             self._pose = self.geometry.forward(lengths, guess=self._pose, tol=1e-10,
                                                guess_jacobian=self._jacobian)
         except KinematicsError as exc:
             return str(exc)
+        self._fk_lengths = values
+        self._jacobian = None  # to be evaluated at the new pose
         return None
 
     def _actuate(self, t: float, tau: np.ndarray) -> None:
