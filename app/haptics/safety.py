@@ -6,7 +6,7 @@ the workspace, overspeed, a device error) moves it to `holding`: the legs are
 held with a damped law, tau_i = tau_hold,i - c dl_i/dt, where tau_hold is a
 slow average of the last good commands (it carries the weight the controller
 had learned), for `hold_time`; then `off`: forces off. Leaving `off` takes an
-explicit `rearm()`. The supervisor never raises: the reason goes into `events`.
+explicit `reset()` (the loop's reset: device at rest, tared). The supervisor never raises: the reason goes into `events`.
 """
 
 from __future__ import annotations
@@ -65,9 +65,6 @@ class SafetySupervisor:
             self.state = HOLDING
             self._t_trip = t
             self.events.append(SafetyEvent(t, reason, HOLDING))
-
-    def rearm(self) -> None:
-        self.state = RUNNING
 
     def check_motion(self, velocity) -> str | None:
         """A reason when the platform moves faster than allowed or a value is not finite."""
