@@ -6,7 +6,8 @@ the workspace, overspeed, a device error) moves it to `holding`: the legs are
 held with a damped law, tau_i = tau_hold,i - c dl_i/dt, where tau_hold is a
 slow average of the last good commands (it carries the weight the controller
 had learned), for `hold_time`; then `off`: forces off. Leaving `off` takes an
-explicit `reset()` (the loop's reset: device at rest, tared). The supervisor never raises: the reason goes into `events`.
+explicit `reset()` (the loop's reset: device at rest, tared). The supervisor
+never raises: the reason goes into `events`.
 """
 
 from __future__ import annotations
