@@ -260,27 +260,26 @@ def validate_world(spec: WorldSpec, robot_radius: float) -> None:
     gx, gy = spec.goal_position
     if spec.goal_radius <= 0:
         raise SimInputError(f"{src}: goal.radius: must be > 0, got {spec.goal_radius:g}")
-    if not (0 < gx < w and 0 < gy < h):
-        raise SimInputError(f"{src}: goal.position: ({gx:g}, {gy:g}) is outside the world "
-                            f"[0, {w:g}] x [0, {h:g}]")
-    for d, owner in signed_distances(geometry, (gx, gy)):
-        if d <= 0:
-            raise SimInputError(f"{src}: goal.position: ({gx:g}, {gy:g}) is inside "
-                                f"{_describe(spec, owner)}")
+    _check_free_point(f"{src}: goal.position", (gx, gy), spec, geometry)
     gap = math.dist((x, y), (gx, gy))
     if gap < spec.goal_radius + robot_radius:
         raise SimInputError(
             f"{src}: goal.position: the goal circle overlaps the start (distance {gap:.3f} m < "
             f"goal radius + robot radius {spec.goal_radius + robot_radius:.3f} m)")
 
-    for k, (px, py) in enumerate(spec.waypoints):
-        if not (0 < px < w and 0 < py < h):
-            raise SimInputError(f"{src}: route.waypoints[{k}]: ({px:g}, {py:g}) is outside the "
-                                f"world [0, {w:g}] x [0, {h:g}]")
-        for d, owner in signed_distances(geometry, (px, py)):
-            if d <= 0:
-                raise SimInputError(f"{src}: route.waypoints[{k}]: ({px:g}, {py:g}) is inside "
-                                    f"{_describe(spec, owner)}")
+    for k, point in enumerate(spec.waypoints):
+        _check_free_point(f"{src}: route.waypoints[{k}]", point, spec, geometry)
+
+
+def _check_free_point(where: str, point, spec: WorldSpec, geometry) -> None:
+    """`point` [m] must lie inside the world and outside every obstacle."""
+    (px, py), (w, h) = point, spec.size
+    if not (0 < px < w and 0 < py < h):
+        raise SimInputError(f"{where}: ({px:g}, {py:g}) is outside the world "
+                            f"[0, {w:g}] x [0, {h:g}]")
+    for d, owner in signed_distances(geometry, (px, py)):
+        if d <= 0:
+            raise SimInputError(f"{where}: ({px:g}, {py:g}) is inside {_describe(spec, owner)}")
 
 
 def _validate_obstacle(src: str, i: int, ob: Obstacle, size: tuple[float, float]) -> None:
