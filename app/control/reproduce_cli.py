@@ -22,7 +22,7 @@ def register(sub) -> None:
                    help="nominal model: the platform with sensor and handle (rigid-top, "
                    "default of table2/4), the thesis's platform alone, or the whole mechanism "
                    "linearized at home (identified, default of table9)")
-    p.add_argument("--duration", type=float, default=20.0, metavar="S",
+    p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="tables: simulated time [s] (default 20; table9: 30)")
     p.set_defaults(func=_run)
 
@@ -39,22 +39,29 @@ def _run(args) -> int:
         reproduce.reproduce_fig5(out)
         return 0
     if args.name == "table9":
-        from app.haptics.table9 import Table9Settings, reproduce_table9
+        from app.haptics import table9
 
-        duration = 30.0 if args.duration == 20.0 else args.duration
+        duration = _duration(args, table9.Table9Settings.duration, table9.FAULT_START)
         print(f"table9: NFTSMC, FTC-NFTSMC1, Proposed FTC; simulation and experiment gains; "
               f"{duration:g} s each", flush=True)
-        reproduce_table9(out, Table9Settings(duration=duration,
-                                             nominal=args.nominal or "identified"),
-                         progress=reproduce.progress_printer(sys.stderr))
+        settings = table9.Table9Settings(duration=duration,
+                                         nominal=args.nominal or table9.Table9Settings.nominal)
+        table9.reproduce_table9(out, settings, progress=reproduce.progress_printer(sys.stderr))
         return 0
-    if not args.duration > reproduce.FAULT_START:
-        raise InputError(f"--duration: must be > {reproduce.FAULT_START:g} s (the faults start "
-                         f"then), got {args.duration:g}")
-    settings = reproduce.TableSettings(duration=args.duration, start=args.start,
-                                       nominal=args.nominal or "rigid-top")
-    print(f"{args.name}: {', '.join(reproduce.TABLES[args.name])}, {args.duration:g} s each",
+    duration = _duration(args, reproduce.TableSettings.duration, reproduce.FAULT_START)
+    settings = reproduce.TableSettings(duration=duration, start=args.start,
+                                       nominal=args.nominal or reproduce.TableSettings.nominal)
+    print(f"{args.name}: {', '.join(reproduce.TABLES[args.name])}, {duration:g} s each",
           flush=True)
     reproduce.reproduce_table(args.name, out, settings,
                               progress=reproduce.progress_printer(sys.stderr))
     return 0
+
+
+def _duration(args, default: float, fault_start: float) -> float:
+    """--duration, or the table's default; it must reach past the fault onset."""
+    duration = default if args.duration is None else args.duration
+    if not duration > fault_start:
+        raise InputError(f"--duration: must be > {fault_start:g} s (the faults start "
+                         f"then), got {duration:g}")
+    return duration
