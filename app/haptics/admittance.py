@@ -117,24 +117,24 @@ class Admittance:
             clamped = f"{AXES[i]} offset limited to +-{self.config.limits[i]:g} {UNITS[i]}"
             x = np.clip(x, -self._limits, self._limits)
         if not self._surely_reachable(x.tolist() if over else xs):
-            reason = self.geometry.workspace_violation(self._home + x,
-                                                       self.config.workspace_margin)
+            lengths = self.geometry.leg_lengths(self._home + x).tolist()
+            reason = self.geometry.stroke_violation(lengths, self.config.workspace_margin)
             if reason:
                 clamped = reason
                 x = self._clamp(x)
             else:
-                self._remember_margin(x)
+                self._remember_margin(x, lengths)
         if clamped:
             v, acc = np.zeros(6), np.zeros(6)
         self.x, self.v = x, v
         return Reference(self._home + x, v, np.asarray(acc), clamped)
 
-    def _remember_margin(self, x: np.ndarray) -> None:
-        """Store how far the legs are from their limits at the reference x (just checked)."""
-        d = self.geometry.leg_lengths(self._home + x)
+    def _remember_margin(self, x: np.ndarray, lengths: list[float]) -> None:
+        """Store how far the legs (`lengths` at the reference x, just checked) are from
+        their limits."""
         lo = self.geometry.min_length + self.config.workspace_margin
         hi = self.geometry.max_length - self.config.workspace_margin
-        self._checked = (x.tolist(), float(min(d.min() - lo, hi - d.max())))
+        self._checked = (x.tolist(), min(min(lengths) - lo, hi - max(lengths)))
 
     def _surely_reachable(self, xs: list[float]) -> bool:
         """True when no leg can have reached its limit since the last full check.
