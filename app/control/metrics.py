@@ -1,0 +1,129 @@
+"""Figures of merit of a tracking run beyond the MAE: chattering, effort, reaching, peaking.
+
+Pure functions of sampled signals (arrays in, floats out). `tracking_metrics`
+computes all five from a `TrackingResult`; the reproduction, the campaigns, the
+run recordings and the UI status share it so each figure has one definition
+(docs/metrics.md).
+
+- chattering_n_per_s: mean over legs and samples of |tau_k - tau_k-1| / dt of
+  the commanded leg forces [N/s];
+- rms_tau_n, max_tau_n: RMS and maximum |tau| of the commanded leg forces [N];
+- reaching_time_s: per axis, the first time after which |s| stays below 1 % of
+  its initial value; the worst axis [s]. An axis that never settles within the
+  run gives +inf; an axis that starts on the surface (|s(0)| = 0) gives 0;
+- eso_peak: the maximum |x3_hat| (any axis) in the 0.5 s after any fault onset
+  [m/s^2 or rad/s^2]; 0.0 when there is no onset inside the run or the
+  controller has no observer (x3_hat identically 0).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+
+from app.control.faults import FaultSet
+from app.control.tracking import TrackingResult
+
+METRIC_KEYS = ("chattering_n_per_s", "rms_tau_n", "max_tau_n", "reaching_time_s", "eso_peak")
+
+REACHING_FRACTION = 0.01   # |s| band for the reaching time, relative to |s(0)|
+PEAK_WINDOW_S = 0.5        # window after a fault onset for eso_peak [s]
+
+
+def chattering(t: np.ndarray, tau: np.ndarray) -> float:
+    """Mean over legs and samples of |tau_k - tau_k-1| / dt [N/s].
+
+    t: sample times (n,) [s]; tau: leg forces (n, m) [N]. 0.0 for fewer than two samples.
+    """
+    tau = np.asarray(tau, dtype=float)
+    if len(t) < 2:
+        return 0.0
+    rate = np.abs(np.diff(tau, axis=0)) / np.diff(np.asarray(t, dtype=float))[:, None]
+    return float(rate.mean())
+
+
+def rms(tau: np.ndarray) -> float:
+    """Root mean square over all legs and samples [N]."""
+    tau = np.asarray(tau, dtype=float)
+    return float(np.sqrt(np.mean(tau * tau))) if tau.size else 0.0
+
+
+def peak(tau: np.ndarray) -> float:
+    """max |tau| over all legs and samples [N]."""
+    tau = np.asarray(tau, dtype=float)
+    return float(np.abs(tau).max()) if tau.size else 0.0
+
+
+def reaching_times(t: np.ndarray, s: np.ndarray,
+                   fraction: float = REACHING_FRACTION) -> np.ndarray:
+    """Per axis: the first time after which |s| stays below `fraction` |s(0)| [s].
+
+    t: (n,) [s]; s: sliding variable (n, m). +inf for an axis whose last sample is
+    still outside the band (it has not settled within the run); 0 for an axis
+    with s(0) = 0 that stays at 0, and +inf if it then leaves 0 (no band to stay in).
+    """
+    t = np.asarray(t, dtype=float)
+    a = np.abs(np.asarray(s, dtype=float))
+    if a.ndim == 1:
+        a = a[:, None]
+    out = np.empty(a.shape[1])
+    for i in range(a.shape[1]):
+        band = fraction * a[0, i]
+        outside = np.flatnonzero(a[:, i] >= band) if band > 0 else np.flatnonzero(a[:, i] > 0)
+        if outside.size == 0:
+            out[i] = t[0]
+        elif outside[-1] == len(t) - 1:
+            out[i] = math.inf
+        else:
+            out[i] = t[outside[-1] + 1]
+    return out
+
+
+def reaching_time(t: np.ndarray, s: np.ndarray, fraction: float = REACHING_FRACTION) -> float:
+    """Worst axis of `reaching_times` [s] (+inf if an axis never settles)."""
+    r = reaching_times(t, s, fraction)
+    return float(r.max()) if r.size else 0.0
+
+
+def eso_peak(t: np.ndarray, x3_hat: np.ndarray, onsets: Iterable[float],
+             window: float = PEAK_WINDOW_S) -> float:
+    """max |x3_hat| over all axes in [onset, onset + window) for every onset.
+
+    0.0 when no onset falls inside the run (nothing to peak after).
+    """
+    t = np.asarray(t, dtype=float)
+    x3 = np.abs(np.asarray(x3_hat, dtype=float))
+    best = 0.0
+    for t0 in onsets:
+        m = (t >= t0) & (t < t0 + window)
+        if m.any():
+            best = max(best, float(x3[m].max()))
+    return best
+
+
+def onsets_of(faults: FaultSet) -> tuple[float, ...]:
+    """Sorted distinct start times [s] of the leg faults of `faults`."""
+    return tuple(sorted({float(f.start) for f in faults.legs}))
+
+
+def tracking_metrics(result: TrackingResult, fault_onsets: tuple[float, ...] = ()) -> dict:
+    """The five figures of METRIC_KEYS of a run (floats; see the module docstring).
+
+    fault_onsets: times [s] after which eso_peak looks for the observer's peak
+    (e.g. `onsets_of(faults)`); empty gives eso_peak = 0.0.
+    """
+    return {
+        "chattering_n_per_s": chattering(result.t, result.tau_command),
+        "rms_tau_n": rms(result.tau_command),
+        "max_tau_n": peak(result.tau_command),
+        "reaching_time_s": reaching_time(result.t, result.s),
+        "eso_peak": eso_peak(result.t, result.x3_hat, fault_onsets),
+    }
+
+
+def json_safe(metrics: Mapping[str, float]) -> dict:
+    """`metrics` with non-finite values (a reaching time that never came) as None, for JSON."""
+    return {k: (float(v) if v is not None and math.isfinite(v) else None)
+            for k, v in metrics.items()}

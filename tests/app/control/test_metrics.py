@@ -1,0 +1,90 @@
+"""Metrics on hand-made signals whose figures are known in closed form."""
+
+import math
+
+import numpy as np
+import pytest
+
+from app.control.faults import FaultSet, LegFault
+from app.control.metrics import (
+    METRIC_KEYS,
+    chattering,
+    eso_peak,
+    json_safe,
+    onsets_of,
+    peak,
+    reaching_time,
+    reaching_times,
+    rms,
+    tracking_metrics,
+)
+from app.control.tracking import TrackingResult
+
+
+def test_square_wave_chattering_is_twice_amplitude_times_switch_rate():
+    # +-A switching every sample: each step jumps 2A, so the mean rate is 2A/dt
+    dt, a = 1e-3, 3.0
+    t = np.arange(1000) * dt
+    tau = np.where(np.arange(1000) % 2 == 0, a, -a)[:, None] * np.ones((1, 6))
+    assert chattering(t, tau) == pytest.approx(2 * a / dt)
+    # switching every 10 samples: 99 jumps of 2A over 999 intervals
+    tau10 = np.where((np.arange(1000) // 10) % 2 == 0, a, -a)[:, None] * np.ones((1, 6))
+    assert chattering(t, tau10) == pytest.approx(99 * 2 * a / dt / 999)
+    # a square wave's RMS and peak are its amplitude
+    assert rms(tau) == pytest.approx(a)
+    assert peak(tau) == pytest.approx(a)
+
+
+def test_smooth_ramp_has_the_slope_as_chattering():
+    t = np.linspace(0.0, 2.0, 2001)
+    tau = np.column_stack([5.0 * t, -2.0 * t])   # |slope| 5 and 2 N/s: mean 3.5
+    assert chattering(t, tau) == pytest.approx(3.5)
+
+
+def test_exponential_decay_reaches_one_percent_at_ln100_over_rate():
+    dt, lam = 1e-4, 4.0
+    t = np.arange(0, 3.0, dt)
+    s = np.column_stack([np.exp(-lam * t), -2.0 * np.exp(-2 * lam * t)])
+    want = np.log(100.0) / np.array([lam, 2 * lam])
+    np.testing.assert_allclose(reaching_times(t, s), want, atol=2 * dt)
+    assert reaching_time(t, s) == pytest.approx(want[0], abs=2 * dt)   # worst axis
+
+
+def test_a_late_excursion_moves_the_reaching_time_and_no_settling_is_inf():
+    t = np.arange(0, 2.0, 1e-3)
+    s = np.exp(-10 * t)
+    s[(t >= 1.0) & (t < 1.2)] = 0.5          # leaves the band until 1.2 s
+    assert reaching_time(t, s) == pytest.approx(1.2, abs=1e-3)
+    assert reaching_time(t, np.cos(t)[:, None] + 2.0) == math.inf
+    assert json_safe({"reaching_time_s": math.inf})["reaching_time_s"] is None
+
+
+def test_eso_peak_looks_only_after_onsets():
+    t = np.arange(0, 10.0, 1e-3)
+    x3 = np.zeros((len(t), 6))
+    x3[(t > 1.0) & (t < 1.1), 2] = 9.0       # before the onset: ignored
+    x3[(t > 5.2) & (t < 5.3), 4] = -3.0      # inside [5, 5.5)
+    x3[(t > 5.6) & (t < 5.7), 4] = 7.0       # after the window: ignored
+    assert eso_peak(t, x3, (5.0,)) == pytest.approx(3.0)
+    assert eso_peak(t, x3, ()) == 0.0
+    assert eso_peak(t, x3, (20.0,)) == 0.0
+
+
+def test_tracking_metrics_has_all_keys_from_a_result():
+    n, dt = 500, 1e-3
+    t = np.arange(n) * dt
+    z = np.zeros((n, 6))
+    tau = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)[:, None] * np.ones((1, 6))
+    s = np.exp(-20 * t)[:, None] * np.ones((1, 6))
+    x3 = z.copy()
+    x3[300, 0] = 4.0
+    r = TrackingResult("x", t, z, z, z, False, tau, tau, s, z, x3, z, np.zeros(n, bool))
+    faults = FaultSet((LegFault(1, start=0.25), LegFault(2, start=0.25)))
+    assert onsets_of(faults) == (0.25,)
+    m = tracking_metrics(r, onsets_of(faults))
+    assert tuple(m) == METRIC_KEYS
+    assert all(isinstance(v, float) for v in m.values())
+    assert m["chattering_n_per_s"] == pytest.approx(2.0 / dt)
+    assert m["reaching_time_s"] == pytest.approx(math.log(100) / 20, abs=dt)
+    assert m["eso_peak"] == 4.0
+    assert tracking_metrics(r)["eso_peak"] == 0.0
