@@ -33,17 +33,33 @@ def build_parser() -> argparse.ArgumentParser:
         prog="haptic-teleop",
         description="Haptic teleoperation with a fault-tolerant Stewart-platform master device.",
     )
+    parser.add_argument("--version", action="version",
+                        version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(sub)
     return parser
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("haptic-teleop")
+    except PackageNotFoundError:  # a checkout that was never installed
+        return "unknown"
+
+
+def _bare_ui(argv: list[str]) -> bool:
+    """No subcommand: `haptic-teleop [--port P] ...` is `haptic-teleop ui [--port P] ...`."""
+    return not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version"))
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     parser = build_parser()
-    if not argv and "ui" in parser._subparsers._group_actions[0].choices:  # noqa: SLF001
-        argv = ["ui"]
+    if _bare_ui(argv):
+        argv = ["ui", *argv]
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()

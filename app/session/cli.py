@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import sys
 from pathlib import Path
 
 from app.errors import InputError
@@ -19,6 +18,8 @@ def register(sub) -> None:
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="override [run] duration [s]")
     p.add_argument("--no-viser", action="store_true", help="skip the .viser recording")
+    p.add_argument("--mcap", action="store_true",
+                   help="also write session.mcap (Foxglove schemas; see the README)")
     p.set_defaults(func=_run)
 
     p = sub.add_parser("scenarios", help="list the shipped scenarios")
@@ -30,14 +31,9 @@ def register(sub) -> None:
     p.set_defaults(func=_playback)
 
 
-def _progress(t: float, duration: float) -> None:
-    done = int(round(30 * min(t / duration, 1.0)))
-    sys.stderr.write(f"\r  [{'#' * done}{'.' * (30 - done)}] {t:6.1f} / {duration:g} s")
-    sys.stderr.flush()
-
-
 def _run(args) -> int:
     from app.session.headless import run_scenario
+    from app.session.progress import ProgressBar
     from app.session.scenario import load_scenario, with_overrides
 
     scenario = load_scenario(args.scenario)
@@ -52,19 +48,25 @@ def _run(args) -> int:
         changes["duration"] = args.duration
     if args.no_viser:
         changes["record_viser"] = False
+    if args.mcap:
+        changes["record_mcap"] = True
     scenario = with_overrides(scenario, **changes)
     out = Path(args.out)
     print(f"{scenario.name}: {scenario.controller}, faults {scenario.faults.name}, world "
           f"{scenario.world}, operator {scenario.operator.type}, up to {scenario.duration:g} s",
           flush=True)
-    metrics = run_scenario(scenario, out, progress=_progress)
-    sys.stderr.write("\n")
+    bar = ProgressBar()
+    try:
+        metrics = run_scenario(scenario, out, progress=bar.update)
+    finally:
+        bar.close()
     done = "reached the goal" if metrics["completed"] else "did not reach the goal"
     print(f"{done} in {metrics['duration_s']:.1f} s; collisions {metrics['collisions']}; "
           f"min clearance {metrics['min_clearance_m'] or float('nan'):.3f} m; "
           f"realtime factor {metrics['realtime_factor']:.1f}; outcome {metrics['outcome']}")
     print(f"wrote {out}/metrics.json, timeseries.csv, operator.npz, teleop.png, path.png"
-          + (", session.viser" if scenario.record_viser else ""))
+          + (", session.viser" if scenario.record_viser else "")
+          + (", session.mcap" if scenario.record_mcap else ""))
     return 0
 
 

@@ -11,7 +11,8 @@ Writes into the output directory:
 - teleop.png (handle x/y and contact force over time, like the thesis's
   Figure 24) and path.png (the robot's path on the map);
 - session.viser, a recording that plays back in the browser
-  (`haptic-teleop playback DIR`).
+  (`haptic-teleop playback DIR`);
+- session.mcap with `record_mcap` (`app.session.mcap_recording`), for Foxglove.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import numpy as np
 
 from app.errors import InputError
 from app.session.build import build_engine
+from app.session.mcap_recording import McapRecorder
 from app.session.recording import Recorder, column
 from app.session.scenario import Scenario
 
@@ -42,13 +44,19 @@ def run_scenario(scenario: Scenario, out: Path | None = None,
     recorder = Recorder(snapshot_every=33 if out is not None and scenario.record_viser else 0)
     engine.on_tick = recorder.sample
     start = time.perf_counter()
+    mcap = None
     try:
+        if out is not None and scenario.record_mcap:
+            mcap = McapRecorder.in_dir(out, engine)
+            engine.on_tick = lambda e: (recorder.sample(e), mcap.sample(e))
         with _real_time_priority(scenario.device.backend != "sim"):
             engine.run(scenario.duration, stop_at_goal=scenario.stop_at_goal,
                        progress=(lambda t: progress(t, scenario.duration)) if progress else None)
     finally:
         wall = time.perf_counter() - start
         engine.device.close()
+        if mcap is not None:
+            mcap.close()
     metrics = session_metrics(engine, recorder, wall)
     if out is not None:
         write_outputs(out, engine, recorder, metrics)

@@ -11,7 +11,8 @@
                   [[operator.signal]]) | "replay" (session = "out/run1") | "none"
     [feedback]    enabled = true; gain = 1.0; max_force = 10.0; influence_distance = 0.5
     [mapping]     travel = 0.010; dead_zone = 0.1; expo = 1.0
-    [run]         duration = 200.0; seed = 0; stop_at_goal = true; record_viser = true
+    [run]         duration = 200.0; seed = 0; stop_at_goal = true; record_viser = true;
+                  record_mcap = false
 
 Every table is optional except what a choice needs; unknown keys and bad values
 are `InputError`s that name the file and the key. Relative paths are relative to
@@ -94,6 +95,7 @@ class Scenario:
     seed: int = 0
     stop_at_goal: bool = True
     record_viser: bool = True
+    record_mcap: bool = False        # session.mcap (Foxglove schemas)
 
 
 def default_scenario() -> Scenario:
@@ -187,6 +189,7 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
     out["seed"] = t.integer("seed", 0, min=0)
     out["stop_at_goal"] = t.boolean("stop_at_goal", True)
     out["record_viser"] = t.boolean("record_viser", True)
+    out["record_mcap"] = t.boolean("record_mcap", False)
     t.finish()
     doc.finish()
     return Scenario(**out)
