@@ -7,7 +7,7 @@ Lengths in metres, masses in kg, forces in N, legs in thesis order 1..6.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
 
@@ -57,8 +57,15 @@ class HandleSpec:
     com_height: float  # COM above the sensing site [m]
 
 
+PAYLOADS = ("haptic", "bare")  # on the platform: F/T sensor and handle, or nothing
+
+
 @dataclass(frozen=True)
 class DeviceDescription:
+    """A Stewart device. payload: "haptic" (the F/T sensor body and handle ride on the
+    platform, as on our device) or "bare" (the platform alone, as the thesis simulated
+    it; the sensor and handle tables are still read but carry no mass)."""
+
     name: str
     base_joints: np.ndarray       # (6, 3) a_i in the base frame [m]
     platform_joints: np.ndarray   # (6, 3) b_i in the platform frame [m]
@@ -69,6 +76,13 @@ class DeviceDescription:
     sensor: SensorSpec
     handle: HandleSpec
     source: str = "<default>"
+    payload: str = "haptic"
+
+    def with_payload(self, payload: str) -> DeviceDescription:
+        """This device with `payload` ("haptic" or "bare") on the platform."""
+        if payload not in PAYLOADS:
+            raise ValueError(f"payload must be one of {', '.join(PAYLOADS)}, got {payload!r}")
+        return replace(self, payload=payload)
 
     @staticmethod
     def default() -> DeviceDescription:
@@ -137,12 +151,13 @@ def parse_device(doc: Table) -> DeviceDescription:
                         com_height=ha.number("com_height", min=0.0))
     ha.finish()
     name = doc.string("name")
+    payload = doc.string("payload", "haptic", choices=PAYLOADS)
     doc.finish()
 
     desc = DeviceDescription(
         name=name, base_joints=base, platform_joints=plat, home_pose=home,
         platform_mass=mass, platform_inertia=inertia, actuator=actuator,
-        sensor=sensor, handle=handle, source=doc.source,
+        sensor=sensor, handle=handle, source=doc.source, payload=payload,
     )
     _check_geometry(desc, geo)
     return desc

@@ -8,7 +8,8 @@ on two hinges at the base joint (the universal joint), a rod on a slide, and a
 joint). Loop closures are stiff (solref 2 ms, solimp 0.9999) so the legs stay
 joined to within a micrometre; contacts are off; the step is 1 ms.
 
-The description is duck-typed (`app.device_file.DeviceDescription` fits):
+The description is duck-typed (`app.device_file.DeviceDescription` fits; `payload`
+"haptic" or "bare" selects what rides on the platform):
 sim/ never imports app/.
 """
 
@@ -114,8 +115,17 @@ def _add_platform(world: ET.Element, desc: Any) -> None:
 
 
 def _add_payload(platform: ET.Element, desc: Any) -> None:
-    """F/T sensor body and, above the sensing site `ft`, the joint-less handle."""
+    """F/T sensor body and, above the sensing site `ft`, the joint-less handle.
+
+    With `desc.payload == "bare"` (the thesis's simulated platform) neither is
+    there: only a massless `handle` body holding the `ft` site, so the sensor
+    reads zero and an applied hand wrench still reaches the platform.
+    """
     sen, han = desc.sensor, desc.handle
+    if desc.payload == "bare":
+        handle = ET.SubElement(platform, "body", name="handle", pos=f"0 0 {_g(sen.height)}")
+        ET.SubElement(handle, "site", name="ft", size="0.006")
+        return
     sensor = ET.SubElement(platform, "body", name="sensor", pos=f"0 0 {_g(sen.height / 2)}")
     ET.SubElement(sensor, "geom", name="sensor", type="cylinder",
                   size=f"{SENSOR_RADIUS} {_g(sen.height / 2)}", mass=_g(sen.mass),

@@ -17,8 +17,12 @@ with s and a_eq from `app.control.surface` and:
 The controller sees what the real device gives: the pose from forward
 kinematics of the measured leg lengths. NFTSMC's velocity is the filtered
 difference v_k = (X_k - X_{k-1} + tau_v v_{k-1}) / (tau_v + dt) (backward Euler
-of tau_v dv/dt + v = dX/dt, tau_v = `Gains.velocity_tau`, by default mu/alpha1 of
-ESO2, so NFTSMC gets the velocity quality ESO2 gives).
+of tau_v dv/dt + v = dX/dt, tau_v = `Gains.velocity_filter_s`: `velocity_tau`, by
+default mu/alpha1 of ESO2, so NFTSMC gets the velocity quality ESO2 gives and
+follows a mu override).
+
+Outside baselines (`computed-torque`, `super-twisting`) live in
+`app.control.baselines`; `make_controller` finds them there.
 
 The observers' input u = M_o^-1 (F - V_o - G_o) is the acceleration command
 itself while no leg saturates; when the leg-force limit clips tau, u is
@@ -76,6 +80,8 @@ DISPLAY_NAMES = {
     "proposed": "Proposed FTC",
     "ftc-nftsmc2-qprl": "FTC-NFTSMC2-QPRL",
     "ftc-nftsmc2-dprl": "FTC-NFTSMC2-DPRL",
+    "computed-torque": "Computed torque",
+    "super-twisting": "Super-twisting",
 }
 
 
@@ -122,7 +128,7 @@ class SlidingModeController:
         elif observer == "eso2":
             self.observer = ESO2(g.eso2_alpha1, g.eso2_alpha2, g.mu)
         elif observer == "difference":
-            self.observer = _FilteredDifference(g.velocity_tau)
+            self.observer = _FilteredDifference(g.velocity_filter_s)
         else:
             raise ValueError(f"unknown observer {observer!r}; expected eso1, eso2 or difference")
         if hasattr(self.observer, "_discretize"):
@@ -219,8 +225,12 @@ def make_controller(name: str, gains: Gains, dynamics, period: float,
 
     period: control period [s]; leg_force_limit: actuator bound [N] or None.
     """
-    try:
-        factory = CONTROLLERS[name]
-    except KeyError:
-        raise InputError(f"unknown controller {name!r}; known: {', '.join(CONTROLLERS)}") from None
+    factory = CONTROLLERS.get(name)
+    if factory is None:
+        from app.control.baselines import BASELINES  # lazy: baselines import this module
+
+        factory = BASELINES.get(name)
+    if factory is None:
+        raise InputError(f"unknown controller {name!r}; known: "
+                         f"{', '.join(DISPLAY_NAMES)}")
     return factory(name, gains, dynamics, period, leg_force_limit)

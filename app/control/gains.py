@@ -3,7 +3,22 @@
 Presets (spec Section 5):
 
 - `simulation`: Tables 1 and 3 (k1 = 5, k2 = 2000, mu = 0.005);
-- `experiment`: Tables 5 and 7, also the haptic device (k1 = 0.1, k2 = 400, mu = 0.09).
+- `experiment`: Tables 5 and 7, also the haptic device (k1 = 0.1, k2 = 400, mu = 0.09);
+- `experiment-adjusted`: the same with mu = 0.01 (and so a 10 ms NFTSMC velocity
+  filter), which runs on our force-controlled plant where mu = 0.09 does not.
+
+NFTSMC has no observer; its velocity is a filtered difference whose time
+constant `velocity_tau` defaults to mu / eso2_alpha1 and so follows a mu override
+unless it is set itself.
+
+The outside baselines (app/control/baselines.py) share the preset. Their gains
+were chosen to match the linear part of the thesis's controller near e = 0, so
+the comparison isolates what the sliding mode and the observer add:
+computed-torque Kp = k2 (2000, 400) and Kd = k2 lambda2 + (q/p)/lambda2 (85 -> 90,
+53); super-twisting on sigma = e_dot + c e with c = 1/lambda2 = 50 (the thesis
+surface's slope), k1 = 1.5 sqrt(L), k2 = 1.1 L (the usual rule for a disturbance
+rate |d/dt x3| <= L) with L = 400 m/s^3, the x3 rate the faults and the legs'
+weight give on eq. 38 (measured from a Proposed FTC run).
 
 One `Gains` value holds every controller's parameters; each controller reads the
 ones it uses. The tables print "q/p = 21/19"; since eq. 25 needs 1 < p/q < 2 we
@@ -24,6 +39,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from app.config import Table
+from app.control.observers import eso1_hurwitz_problem
 from app.errors import HapticTeleopError, InputError
 
 
@@ -58,8 +74,15 @@ class Gains:
     eso2_alpha1: float = 1.0
     eso2_alpha2: float = 1.0
     mu: float = 0.005
-    # NFTSMC (no observer): time constant of its filtered-difference velocity [s]
-    velocity_tau: float = 0.005
+    # NFTSMC (no observer): time constant of its filtered-difference velocity [s];
+    # None: mu / eso2_alpha1, so it follows a mu override (see `velocity_filter_s`)
+    velocity_tau: float | None = None
+    # outside baselines (app/control/baselines.py; choice in the module docstring)
+    ct_kp: float = 2000.0   # computed-torque stiffness [1/s^2]
+    ct_kd: float = 90.0     # computed-torque damping [1/s]
+    sta_c: float = 50.0     # super-twisting surface sigma = e_dot + c e [1/s]
+    sta_k1: float = 30.0    # super-twisting k1 |sigma|^(1/2) sgn(sigma) [(units/s^2)/sqrt(units/s)]
+    sta_k2: float = 440.0   # super-twisting integral of k2 sgn(sigma) [units/s^3]
 
     def __post_init__(self) -> None:
         problems = self.problems()
@@ -75,6 +98,8 @@ class Gains:
             if f.name in ("l", "h", "p", "q"):
                 if isinstance(v, bool) or not isinstance(v, int) or v <= 0 or v % 2 == 0:
                     out.append((f.name, f"must be a positive odd integer, got {v!r}"))
+            elif f.name == "velocity_tau" and v is None:
+                continue
             elif isinstance(v, bool) or not isinstance(v, int | float) or not v > 0:
                 out.append((f.name, f"must be a number > 0, got {v!r}"))
         if out:
@@ -92,6 +117,9 @@ class Gains:
             out.append(("w1", f"the QPRL/DPRL need 0 < w1 < 1, got {self.w1:g}"))
         if not self.w2 > 1.0:
             out.append(("w2", f"the DPRL needs w2 > 1, got {self.w2:g}"))
+        reason = eso1_hurwitz_problem(self.eso1_alpha1, self.eso1_alpha2, self.eso1_alpha3)
+        if reason:
+            out.append(("eso1_alpha3", reason))
         return out
 
     def replace(self, **changes) -> Gains:
@@ -100,6 +128,12 @@ class Gains:
         if unknown:
             raise GainsError(f"unknown gain {unknown[0]!r}; known: {', '.join(GAIN_NAMES)}")
         return dataclasses.replace(self, **changes)
+
+    @property
+    def velocity_filter_s(self) -> float:
+        """NFTSMC's velocity filter time constant [s]: `velocity_tau`, or mu / eso2_alpha1
+        (the velocity quality ESO2 gives) when it is not set."""
+        return self.mu / self.eso2_alpha1 if self.velocity_tau is None else self.velocity_tau
 
     # derived exponents used by the controllers
     @property
@@ -115,7 +149,10 @@ GAIN_NAMES = tuple(f.name for f in dataclasses.fields(Gains))
 
 PRESETS: dict[str, Gains] = {
     "simulation": Gains(),
-    "experiment": Gains(k1=0.1, k2=400.0, mu=0.09, velocity_tau=0.09),
+    "experiment": Gains(k1=0.1, k2=400.0, mu=0.09, ct_kp=400.0, ct_kd=53.0),
+    # Table 5 with mu = 0.01 and a 10 ms velocity filter (mu / alpha1 of ESO2): the
+    # experiment gains made to run on a force-controlled plant at 1 kHz (docs/reproduce.md)
+    "experiment-adjusted": Gains(k1=0.1, k2=400.0, mu=0.01, ct_kp=400.0, ct_kd=53.0),
 }
 
 

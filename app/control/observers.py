@@ -25,6 +25,11 @@ Step-size limit: the observer can only resolve what the samples carry, so we
 require dt * |fastest observer pole| <= 1 (ESO1 with alpha = (3, 3, 1): triple
 pole at -1/mu, so dt <= mu; ESO2: poles -a1/mu, -a2/mu, so dt <= mu / max(a)).
 The thesis's mu = 0.005 at 1 kHz gives 0.2; a larger dt raises ObserverError.
+
+Lag: on a slowly varying disturbance x3_hat trails x3 by about 3 mu (ESO1,
+alpha = (3, 3, 1)) and 2 mu (ESO2, alpha = (1, 1): two first-order filters of
+time constant mu each), not mu. ESO1's gains must be Hurwitz (alpha1 alpha2 >
+alpha3); `eso1_hurwitz_problem` says why not.
 """
 
 from __future__ import annotations
@@ -134,6 +139,19 @@ class _LinearObserver:
         return self._last[1].copy()
 
 
+def eso1_hurwitz_problem(alpha1: float, alpha2: float, alpha3: float) -> str | None:
+    """Why ESO1's estimation error with these (positive) gains diverges, or None.
+
+    The error obeys p^3 + alpha1 p^2 + alpha2 p + alpha3 = 0 in p = mu s; by Routh-
+    Hurwitz its roots are all in the left half plane iff alpha1 alpha2 > alpha3.
+    """
+    if alpha1 * alpha2 > alpha3:
+        return None
+    return (f"gains alpha1 = {alpha1:g}, alpha2 = {alpha2:g}, alpha3 = {alpha3:g} are not "
+            f"Hurwitz (error poles in the right half plane): p^3 + alpha1 p^2 + alpha2 p + "
+            f"alpha3 needs alpha1 * alpha2 > alpha3, got {alpha1 * alpha2:g} <= {alpha3:g}")
+
+
 class ESO1(_LinearObserver):
     """Conventional linear ESO (eq. 11); state [x1_hat, x2_hat, x3_hat] per axis."""
 
@@ -141,6 +159,9 @@ class ESO1(_LinearObserver):
         for name, v in (("alpha1", alpha1), ("alpha2", alpha2), ("alpha3", alpha3), ("mu", mu)):
             if not v > 0:
                 raise ObserverError(f"ESO1 {name} must be > 0, got {v!r}")
+        reason = eso1_hurwitz_problem(alpha1, alpha2, alpha3)
+        if reason:
+            raise ObserverError(f"ESO1 {reason}")
         a1, a2, a3 = alpha1 / mu, alpha2 / mu**2, alpha3 / mu**3
         super().__init__(A=[[-a1, 1, 0], [-a2, 0, 1], [-a3, 0, 0]], bx=[a1, a2, a3],
                          bu=[0, 1, 0], C=[[0, 1, 0], [0, 0, 1]], d=[0, 0])

@@ -1,10 +1,12 @@
 """Gain presets, overrides and the `[controller]` table."""
 
+import numpy as np
 import pytest
 
 from app.config import Table
 from app.control.controllers import CONTROLLERS, DISPLAY_NAMES
 from app.control.gains import PRESETS, GainsError, parse_controller_table
+from app.control.observers import ESO1, ObserverError, eso1_hurwitz_problem
 from app.errors import InputError
 
 
@@ -52,4 +54,39 @@ def test_registry_names():
     assert list(CONTROLLERS) == ["nftsmc", "ftc-nftsmc1", "proposed", "ftc-nftsmc2-qprl",
                                  "ftc-nftsmc2-dprl"]
     assert list(DISPLAY_NAMES.values()) == ["NFTSMC", "FTC-NFTSMC1", "Proposed FTC",
-                                            "FTC-NFTSMC2-QPRL", "FTC-NFTSMC2-DPRL"]
+                                            "FTC-NFTSMC2-QPRL", "FTC-NFTSMC2-DPRL",
+                                            "Computed torque", "Super-twisting"]
+
+
+def test_nftsmc_velocity_filter_follows_a_mu_override_unless_set():
+    sim = PRESETS["simulation"]
+    assert sim.velocity_filter_s == 0.005
+    assert sim.replace(mu=0.01).velocity_filter_s == 0.01
+    assert sim.replace(mu=0.01, eso2_alpha1=2.0).velocity_filter_s == 0.005
+    assert sim.replace(velocity_tau=0.002).replace(mu=0.01).velocity_filter_s == 0.002
+    assert PRESETS["experiment"].velocity_filter_s == 0.09
+    adj = PRESETS["experiment-adjusted"]
+    assert (adj.k1, adj.k2, adj.mu, adj.velocity_filter_s) == (0.1, 400, 0.01, 0.01)
+
+
+def test_non_hurwitz_eso1_gains_are_refused_with_the_gains_named():
+    with pytest.raises(GainsError, match="eso1_alpha3: gains alpha1 = 1, alpha2 = 1, alpha3 = 2 "
+                                         "are not Hurwitz"):
+        PRESETS["simulation"].replace(eso1_alpha1=1.0, eso1_alpha2=1.0, eso1_alpha3=2.0)
+
+
+def test_eso1_rejects_non_hurwitz_gains_and_accepts_stable_ones():
+    with pytest.raises(ObserverError, match=r"ESO1 gains alpha1 = 1, alpha2 = 1, alpha3 = 2 are "
+                                            r"not Hurwitz.*1 <= 2"):
+        ESO1(1.0, 1.0, 2.0, 0.005)
+    # the check agrees with the error dynamics' eigenvalues on a grid of gain sets
+    sets = [(3, 3, 1), (1, 1, 0.9), (1, 1, 1.1), (0.5, 4, 1.9), (0.5, 4, 2.1), (2, 1, 3)]
+    for a1, a2, a3 in sets:
+        a = np.array([[-a1, 1, 0], [-a2, 0, 1], [-a3, 0, 0]], dtype=float)
+        stable = bool(np.all(np.linalg.eigvals(a).real < 0))
+        assert (eso1_hurwitz_problem(a1, a2, a3) is None) == stable, (a1, a2, a3)
+        if stable:
+            ESO1(a1, a2, a3, 0.005)
+        else:
+            with pytest.raises(ObserverError):
+                ESO1(a1, a2, a3, 0.005)
