@@ -5,11 +5,14 @@ add up): one symmetric store of the six goal positions (optionally a second
 of the six goal currents), then one Load per actuator for its present
 position (optionally its present current too). The F/T sensor streams on its
 own UART, so its 19-byte frame overlaps the bus traffic: the cycle lasts
-the longer of the two. Each byte is 10 bits (8N1). `turnaround_s` is added
-per request/reply exchange for the actuator's return delay and the USB
-adapter's latency (undocumented for the 12Lf since firmware 2.0; 1 ms
-covers an FTDI adapter with `low_latency`); it is a parameter, so the
-hardware backend can measure and pass the real value.
+the longer of the two. The driver keeps a quiet gap after every packet
+(`BusProfile`, by default the manual's 5 ms after a write and 10 ms after a
+read), which dominates the cycle: 2 stores + 6 loads at 57600 bps take
+about 104 ms (9.6 Hz) with the gaps, 34 ms without. Each byte is 10 bits
+(8N1). `turnaround_s` is added per request/reply exchange for the
+actuator's return delay and the USB adapter's latency (undocumented for
+the 12Lf since firmware 2.0; 1 ms covers an FTDI adapter with
+`low_latency`); `hw doctor` measures the real value.
 """
 
 from __future__ import annotations
@@ -18,9 +21,14 @@ from dataclasses import dataclass
 
 from drivers import ir_protocol as ir
 from drivers import rft_protocol as rp
+from drivers.errors import DriverInputError
 
 BITS_PER_BYTE = 10  # start + 8 data + stop
 DEFAULT_TURNAROUND_S = 0.001
+# The 12Lf manual's recommended quiet time after a write and after a read (EM-M §4.2.1,
+# "proper delay for safety, not minimum"); `hw doctor` measures what a bus really needs.
+DEFAULT_WRITE_GAP_S = 0.005
+DEFAULT_READ_GAP_S = 0.010
 # A reply comes later than its bytes and the turnaround only through the host: a USB
 # adapter's latency timer (16 ms on an FTDI without `low_latency`) and a scheduler that
 # is not real-time (tens of ms when the cores are shared: 2 cores, 4 busy processes).
@@ -28,13 +36,34 @@ SCHEDULING_MARGIN_S = 0.03
 
 
 @dataclass(frozen=True)
+class BusProfile:
+    """The actuator bus's timing: the quiet time the driver keeps after each write-only
+    packet (`write_gap_s`) and after each reply (`read_gap_s`), and the turnaround the
+    cycle budget allows per request/reply exchange (`turnaround_s`), all [s]."""
+
+    write_gap_s: float = DEFAULT_WRITE_GAP_S
+    read_gap_s: float = DEFAULT_READ_GAP_S
+    turnaround_s: float = DEFAULT_TURNAROUND_S
+
+    def __post_init__(self) -> None:
+        for name in ("write_gap_s", "read_gap_s", "turnaround_s"):
+            value = getattr(self, name)
+            if not 0.0 <= value <= 1.0:
+                raise DriverInputError(f"bus {name[:-2]} {value * 1e3:g} ms: must be in 0..1000 ms")
+
+
+MANUAL_PROFILE = BusProfile()        # the defaults: the manual's recommendation
+BACK_TO_BACK = BusProfile(0.0, 0.0)  # no gaps
+
+
+@dataclass(frozen=True)
 class CycleSpec:
-    """What one control cycle sends and reads."""
+    """What one control cycle sends and reads, on a bus with `profile`."""
 
     n_actuators: int = 6
     read_current: bool = False        # a second Load per actuator (present current)
     write_goal_current: bool = False  # a second symmetric store (goal currents)
-    turnaround_s: float = DEFAULT_TURNAROUND_S
+    profile: BusProfile = MANUAL_PROFILE
 
 
 @dataclass(frozen=True)
@@ -43,7 +72,7 @@ class CycleTiming:
 
     bus_bytes: int       # actuator bus, both directions
     exchanges: int       # request/reply pairs on the bus
-    bus_s: float         # bytes' time + turnarounds [s]
+    bus_s: float         # bytes' time + turnarounds + gaps [s]
     sensor_bytes: int    # one F/T frame
     sensor_s: float      # [s]
 
@@ -70,11 +99,12 @@ def load_exchange_bytes(data_bytes: int = 2) -> int:
 def cycle_timing(bus_baud: int, sensor_baud: int = 115200,
                  spec: CycleSpec = CycleSpec()) -> CycleTiming:
     """Bytes and time of one control cycle at these baud rates [bps]."""
-    n = spec.n_actuators
-    writes = symmetric_store_bytes(n) * (2 if spec.write_goal_current else 1)
+    n, p = spec.n_actuators, spec.profile
+    n_writes = 2 if spec.write_goal_current else 1
     loads = n * (2 if spec.read_current else 1)
-    bus_bytes = writes + loads * load_exchange_bytes(2)
-    bus_s = bus_bytes * BITS_PER_BYTE / bus_baud + loads * spec.turnaround_s
+    bus_bytes = n_writes * symmetric_store_bytes(n) + loads * load_exchange_bytes(2)
+    bus_s = (bus_bytes * BITS_PER_BYTE / bus_baud + loads * (p.turnaround_s + p.read_gap_s)
+             + n_writes * p.write_gap_s)
     sensor_s = rp.RESPONSE_LENGTH * BITS_PER_BYTE / sensor_baud
     return CycleTiming(bus_bytes, loads, bus_s, rp.RESPONSE_LENGTH, sensor_s)
 

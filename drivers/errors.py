@@ -26,6 +26,11 @@ class DriverProtocolError(DriverError):
     """Bytes that are not a valid packet: bad header, size, ID or end byte."""
 
 
+class DriverBusError(DriverError):
+    """The bus itself misbehaves: an echoing adapter read back something other than what
+    was sent (a collision, or an echo setting that does not match the adapter)."""
+
+
 class DriverPortError(DriverError):
     """The serial port failed while open (unplugged, closed, I/O error)."""
 

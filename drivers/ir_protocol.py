@@ -42,9 +42,10 @@ COMMAND_NAMES = {
 RESET_ID = 0x01
 RESET_BAUD = 0x02
 
-# Error byte bits, firmware >= 2.0 (EM-M §1.4.5).
+# Error byte bits, firmware >= 2.0 (EM-M §1.4.5); every other bit is "NONE".
 ERR_VOLTAGE = 0x01
 ERR_OVERLOAD = 0x20
+ERR_DEFINED = ERR_VOLTAGE | ERR_OVERLOAD
 
 # Feedback Return Mode values (register 0x10, EM-M §4.4.9).
 FEEDBACK_ECHO_ONLY = 0
@@ -190,7 +191,14 @@ class IrFrameParser:
                 del self._buf[:1]
                 continue
             if len(self._buf) < size + 5:
-                return frames
+                # A false header in stray bytes claims more than has come: if a complete
+                # valid packet starts later in the buffer, the claim was false.
+                later = self._valid_packet_after_start()
+                if later < 0:
+                    return frames
+                self.bad_frames += 1
+                del self._buf[:later]
+                continue
             packet = bytes(self._buf[:size + 5])
             try:
                 frames.append(decode_frame(packet))
@@ -199,6 +207,21 @@ class IrFrameParser:
                 del self._buf[:1]  # resync: the real start may be inside this packet
                 continue
             del self._buf[:size + 5]
+
+    def _valid_packet_after_start(self) -> int:
+        """Offset of the first later header that begins a complete valid packet, or -1."""
+        start = self._buf.find(HEADER, 1)
+        while start >= 0:
+            if len(self._buf) >= start + 5:
+                end = start + self._buf[start + 4] + 5
+                if self._buf[start + 3] != 0xFF and end <= len(self._buf):
+                    try:
+                        decode_frame(bytes(self._buf[start:end]))
+                        return start
+                    except (DriverChecksumError, DriverProtocolError):
+                        pass
+            start = self._buf.find(HEADER, start + 1)
+        return -1
 
     def clear(self) -> None:
         self._buf.clear()

@@ -15,7 +15,24 @@ request anyway.
 
 A request without its reply within `timeout_s` is sent again `retries`
 times; then `DriverTimeout` (or `DriverChecksumError` if the bytes came but
-were corrupt) names the port, the ID and the command.
+were corrupt) names the port, the ID and the command. A reply whose error
+byte has bits the manual does not define (only 0x01 voltage and 0x20
+overload exist since firmware 2.0) is a `DriverProtocolError`: it is most
+likely the request itself, read back from an echoing adapter.
+
+Echo. Many USB-RS-485 adapters keep their receiver on while they transmit,
+so every request comes back before its reply. `echo="on"` reads back each
+packet sent and checks it byte for byte (a mismatch is a `DriverBusError`
+naming the port); `"off"` expects no echo; `"auto"` detects it at open with
+a broadcast echo, which no actuator answers: if the bytes come back
+verbatim, the adapter echoes.
+
+Timing. Before each packet the driver keeps the bus quiet for the
+`BusProfile`'s gap: `write_gap_s` after a write-only packet, `read_gap_s`
+after a reply (the manual recommends 5 ms and 10 ms).
+
+`factory_reset` and `restart` forget what the driver assumed about the ID
+(feedback mode back to the EEPROM default 1, the last error byte).
 """
 
 from __future__ import annotations
@@ -25,7 +42,9 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from drivers import ir_protocol as ir
+from drivers.bus_timing import MANUAL_PROFILE, BusProfile
 from drivers.errors import (
+    DriverBusError,
     DriverChecksumError,
     DriverInputError,
     DriverProtocolError,
@@ -36,6 +55,7 @@ from drivers.mightyzap_model import MAX_CURRENT_MA, MAX_POSITION, MAX_SPEED_RAW
 from drivers.serial_port import SerialPort
 
 DEFAULT_BAUD = 57600
+ECHO_MODES = ("auto", "on", "off")
 
 
 @dataclass(frozen=True)
@@ -59,20 +79,45 @@ class MightyZapBus:
 
     `port` is a device path (opened at `baud`) or an open `SerialPort`.
     `feedback_mode` is the mode assumed for IDs not configured here (1 out of
-    the box).
+    the box). `echo` is "auto", "on" or "off"; `echo_on` says what is in force.
     """
 
     def __init__(self, port: str | SerialPort, baud: int = DEFAULT_BAUD, timeout_s: float = 0.05,
-                 retries: int = 1, feedback_mode: int = ir.FEEDBACK_LOAD_ONLY) -> None:
+                 retries: int = 1, feedback_mode: int = ir.FEEDBACK_LOAD_ONLY,
+                 echo: str = "off", profile: BusProfile = MANUAL_PROFILE) -> None:
         if retries < 0:
             raise DriverInputError(f"retries {retries} must be >= 0")
+        if echo not in ECHO_MODES:
+            raise DriverInputError(f"echo {echo!r}: expected one of {', '.join(ECHO_MODES)}")
         _check_mode(feedback_mode)
         self.port = SerialPort(port, baud, timeout_s) if isinstance(port, str) else port
         self.timeout_s = timeout_s
         self.retries = retries
+        self.profile = profile
         self.default_feedback_mode = feedback_mode
         self.feedback_mode: dict[int, int] = {}
         self.last_error: dict[int, int] = {}
+        self._quiet_until = 0.0  # monotonic time before which nothing is sent
+        self.lost_replies = 0    # attempts that got no reply (each retried or failed)
+        self.echo_on = echo == "on"
+        if echo == "auto":
+            self.echo_on = self.detect_echo()
+
+    def detect_echo(self) -> bool:
+        """True if a broadcast echo (never answered) comes back verbatim: the adapter echoes."""
+        packet = ir.encode_packet(ir.BROADCAST_ID, ir.ECHO)
+        self._wait_quiet()
+        self.port.discard_input()
+        self.port.write(packet)
+        deadline = time.monotonic() + self.timeout_s
+        heard = b""
+        while len(heard) < len(packet):
+            chunk = self.port.read_until_deadline(len(packet) - len(heard), deadline)
+            if not chunk:
+                break
+            heard += chunk
+        self._quiet_for(self.profile.read_gap_s)
+        return heard == packet
 
     # -- raw instructions ---------------------------------------------------------------
     def echo(self, device_id: int) -> ActuatorStatus:
@@ -116,6 +161,11 @@ class MightyZapBus:
     def restart(self, device_id: int) -> None:
         """Reboot (clears an overload shutdown; RAM registers back to defaults)."""
         self._write(device_id, ir.RESTART, ir.encode_restart(device_id), "restart")
+        # RAM back to power-on values, overload cleared: the cached error byte is stale.
+        if device_id == ir.BROADCAST_ID:
+            self.last_error.clear()
+        else:
+            self.last_error.pop(device_id, None)
 
     def factory_reset(self, device_id: int, reset_id: bool = False,
                       reset_baud: bool = False) -> None:
@@ -123,11 +173,18 @@ class MightyZapBus:
         option = (ir.RESET_ID if reset_id else 0) | (ir.RESET_BAUD if reset_baud else 0)
         self._write(device_id, ir.FACTORY_RESET, ir.encode_factory_reset(device_id, option),
                     "factory reset")
-        targets = list(self.feedback_mode) if device_id == ir.BROADCAST_ID else [device_id]
-        for target in targets:
-            self.feedback_mode.pop(target, None)  # EEPROM default (1) again
+        # The EEPROM is at its defaults again: feedback mode 1, whatever this bus assumed
+        # by default (a broadcast `configure_feedback_mode` changes that default).
         if device_id == ir.BROADCAST_ID:
             self.default_feedback_mode = ir.FEEDBACK_LOAD_ONLY
+            self.feedback_mode.clear()
+            self.last_error.clear()
+            return
+        self.last_error.pop(device_id, None)
+        if reset_id:
+            self.feedback_mode.pop(device_id, None)  # no actuator has that ID any more
+            device_id = 0
+        self.feedback_mode[device_id] = ir.FEEDBACK_LOAD_ONLY
 
     # -- registers ----------------------------------------------------------------------
     def read_register(self, device_id: int, reg: Register) -> int:
@@ -231,22 +288,58 @@ class MightyZapBus:
             self._transact(device_id, code, packet, 0, what)
 
     def _write_only(self, packet: bytes) -> None:
+        self._wait_quiet()
+        self._send(packet)
+        self._quiet_for(self.profile.write_gap_s)
+
+    def _wait_quiet(self) -> None:
+        wait = self._quiet_until - time.monotonic()
+        if wait > 0:
+            time.sleep(wait)
+
+    def _quiet_for(self, gap_s: float) -> None:
+        self._quiet_until = time.monotonic() + gap_s
+
+    def _send(self, packet: bytes) -> None:
+        """Write a packet; with echo on, read it back and check it."""
         self.port.write(packet)
+        if not self.echo_on:
+            return
+        deadline = time.monotonic() + self.timeout_s
+        heard = b""
+        while len(heard) < len(packet):
+            chunk = self.port.read_until_deadline(len(packet) - len(heard), deadline)
+            if not chunk:
+                break
+            heard += chunk
+        if heard != packet:
+            got = f"read back {heard.hex(' ')}" if heard else \
+                f"nothing came back within {self.timeout_s * 1e3:.0f} ms"
+            raise DriverBusError(
+                f"MightyZap bus on {self.port.path}: echo mismatch: sent {packet.hex(' ')}, "
+                f"{got} (a collision on the bus, or an adapter that does not echo: "
+                "use --echo auto or off)")
 
     def _transact(self, device_id: int, code: int, packet: bytes, n_data: int,
                   what: str) -> ir.Frame:
         attempts = 1 + self.retries
         error: type[Exception] = DriverTimeout
         reason = ""
+        gap = self.profile.read_gap_s if code in (ir.ECHO, ir.LOAD_DATA) else \
+            self.profile.write_gap_s
         for _ in range(attempts):
+            self._wait_quiet()
             self.port.discard_input()  # a late reply to an earlier request
-            self.port.write(packet)
             try:
-                frame = self._read_reply(device_id, n_data)
+                self._send(packet)
+                frame = self._read_reply(device_id, n_data, what)
             except DriverChecksumError as exc:
                 error, reason = DriverChecksumError, f"corrupt reply ({exc})"
                 continue
+            finally:
+                self._quiet_for(gap)
             if frame is None:
+                self.lost_replies += 1
                 error, reason = DriverTimeout, f"no reply within {self.timeout_s * 1e3:.0f} ms"
                 continue
             self.last_error[device_id] = frame.code
@@ -254,7 +347,7 @@ class MightyZapBus:
         raise error(f"MightyZap ID {device_id} on {self.port.path}: {what}: {reason} "
                     f"({attempts} attempt{'s' if attempts > 1 else ''})")
 
-    def _read_reply(self, device_id: int, n_data: int) -> ir.Frame | None:
+    def _read_reply(self, device_id: int, n_data: int, what: str) -> ir.Frame | None:
         want = ir.feedback_length(n_data)
         parser = ir.IrFrameParser()
         deadline = time.monotonic() + self.timeout_s
@@ -269,6 +362,14 @@ class MightyZapBus:
             for frame in parser.feed(chunk):
                 if frame.device_id != device_id:
                     continue  # a stale reply from another actuator
+                if frame.code & ~ir.ERR_DEFINED:
+                    # An instruction code where the error byte belongs: a request read back.
+                    hint = " (it reads as a request: the adapter echoes, use --echo on)" \
+                        if frame.code in ir.COMMAND_NAMES else ""
+                    raise DriverProtocolError(
+                        f"MightyZap ID {device_id} on {self.port.path}: {what}: error byte "
+                        f"0x{frame.code:02X} has bits the 12Lf does not define "
+                        f"(only 0x01 voltage, 0x20 overload){hint}")
                 if len(frame.params) != n_data:
                     raise DriverProtocolError(
                         f"MightyZap ID {device_id} on {self.port.path}: reply with "

@@ -20,15 +20,17 @@ THESIS_IDS = (1, 2, 3, 4, 5, 6)
 
 
 class EmulatedHardware:
-    """Plant + bus + sensor + clock. `ids[i]` drives leg i; `truths` maps counts to length."""
+    """Plant + bus + sensor + clock. `ids[i]` drives leg i; `truths` maps counts to length;
+    `echo` and `min_gap_s` as in `MightyZapBusEmulator`."""
 
     def __init__(self, plant: Plant, ids: Sequence[int] = THESIS_IDS,
                  truths: Sequence[LegCalibration] | None = None, bus_baud: int = 57600,
                  sensor_baud: int = 115200, wire_time: bool = False,
-                 clock_period_s: float = 0.002, run_clock: bool = True) -> None:
+                 clock_period_s: float = 0.002, run_clock: bool = True, echo: bool = False,
+                 min_gap_s: float = 0.0) -> None:
         self.plant = plant if isinstance(plant, LockedPlant) else LockedPlant(plant)
         self.bus = MightyZapBusEmulator(self.plant, ids, truths, baud=bus_baud,
-                                        wire_time=wire_time)
+                                        wire_time=wire_time, echo=echo, min_gap_s=min_gap_s)
         self.sensor = Rft80Emulator(self.plant, baud=sensor_baud, wire_time=wire_time)
         self.clock = PlantClock(self.plant, clock_period_s) if run_clock else None
 

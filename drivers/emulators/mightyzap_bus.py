@@ -14,10 +14,20 @@ length 0 get no reply. Reads of undocumented addresses return zeros, loads
 may span several registers. Restart and factory reset answer (mode 2) before
 they act. Writes to read-only registers are ignored (and still answered in
 mode 2).
+
+Real-bus conditions, off by default:
+
+- `echo=True`: every byte the master sends comes back to it first, as from a
+  USB-RS-485 adapter whose receiver stays on while it transmits;
+- `min_gap_s > 0`: a strict device that drops (`too_soon` counts them) a
+  packet arriving less than `min_gap_s` after the previous packet or reply,
+  less `gap_tolerance_s` (the host's scheduling jitter, which a real device's
+  own timing slack also absorbs). Packets arriving in one read have no gap.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 from drivers import ir_protocol as ir
@@ -156,8 +166,14 @@ class MightyZapBusEmulator(PtyEmulator):
     def __init__(self, plant: Plant, ids: Sequence[int] = (1, 2, 3, 4, 5, 6),
                  truths: Sequence[LegCalibration] | None = None, baud: int = 57600,
                  feedback_mode: int = ir.FEEDBACK_LOAD_ONLY, wire_time: bool = False,
-                 min_length_m: float = 0.2243, max_length_m: float = 0.3153) -> None:
+                 min_length_m: float = 0.2243, max_length_m: float = 0.3153,
+                 echo: bool = False, min_gap_s: float = 0.0,
+                 gap_tolerance_s: float = 0.001) -> None:
         super().__init__(baud, wire_time)
+        self.echo = echo
+        self.min_gap_s, self.gap_tolerance_s = min_gap_s, gap_tolerance_s
+        self.too_soon = 0            # packets dropped for arriving inside the gap
+        self._quiet_since = -1e9     # end of the last packet or reply [monotonic s]
         if truths is None:
             truths = [LegCalibration.nominal(leg, i, min_length_m, max_length_m)
                       for leg, i in enumerate(ids)]
@@ -170,9 +186,20 @@ class MightyZapBusEmulator(PtyEmulator):
         return next(a for a in self.actuators if a.device_id == device_id)
 
     def on_bytes(self, data: bytes) -> None:
+        now = time.monotonic()
+        if self.echo:
+            self.write(data)
         for frame in self.parser.feed(data):
+            gap, self._quiet_since = now - self._quiet_since, now
+            if self.min_gap_s > 0 and gap < self.min_gap_s - self.gap_tolerance_s:
+                self.too_soon += 1
+                continue
             self.commands += 1
             self.handle(frame)
+
+    def reply(self, packet: bytes, device_id: int | None = None) -> None:
+        super().reply(packet, device_id)
+        self._quiet_since = time.monotonic()
 
     def handle(self, frame: ir.Frame) -> None:
         if frame.code == ir.SYMMETRIC_STORE:

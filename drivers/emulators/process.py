@@ -59,12 +59,13 @@ class EmulatorProcess:
     def __init__(self, plant_factory: Callable[[], Plant], ids: Sequence[int] = THESIS_IDS,
                  truths: Sequence[LegCalibration] | None = None, bus_baud: int = 57600,
                  sensor_baud: int = 115200, clock_period_s: float = 0.002,
-                 start_timeout_s: float = 60.0, reply_timeout_s: float = 10.0) -> None:
+                 start_timeout_s: float = 60.0, reply_timeout_s: float = 10.0,
+                 echo: bool = False, min_gap_s: float = 0.0) -> None:
         self._ctx = mp.get_context("spawn")
         self._spec = dict(plant_factory=plant_factory, ids=tuple(ids),
                           truths=None if truths is None else tuple(truths),
                           bus_baud=bus_baud, sensor_baud=sensor_baud,
-                          clock_period_s=clock_period_s)
+                          clock_period_s=clock_period_s, echo=echo, min_gap_s=min_gap_s)
         self.start_timeout_s, self.reply_timeout_s = start_timeout_s, reply_timeout_s
         self._hand = self._ctx.Array("d", 6)                 # [N, N m], base frame
         self._pose = self._ctx.Array("d", 6)                 # [m, rad]
@@ -161,6 +162,10 @@ class EmulatorProcess:
         """Valid packets the bus emulator received."""
         return self._query("bus_commands")
 
+    def bus_too_soon(self) -> int:
+        """Packets the bus emulator dropped for arriving inside its minimum gap."""
+        return self._query("bus_too_soon")
+
     def sensor_state(self) -> dict:
         """streaming, rate_hz, filter, bias (6,), frames_sent of the sensor emulator."""
         return self._query("sensor_state")
@@ -239,7 +244,8 @@ def serve(conn, spec: dict, hand, pose, failed) -> None:
         plant = _SharedIOPlant(spec["plant_factory"](), hand, pose)
         hw = EmulatedHardware(plant, spec["ids"], spec["truths"], bus_baud=spec["bus_baud"],
                               sensor_baud=spec["sensor_baud"],
-                              clock_period_s=spec["clock_period_s"]).start()
+                              clock_period_s=spec["clock_period_s"], echo=spec["echo"],
+                              min_gap_s=spec["min_gap_s"]).start()
     except Exception as exc:  # noqa: BLE001 - reported to the parent, which raises it
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
         return
@@ -269,6 +275,8 @@ def _answer(hw: EmulatedHardware, request: tuple) -> tuple[bool, Any]:
             return True, int.from_bytes(memory[address:address + size], "little")
         if name == "bus_commands":
             return True, hw.bus.commands
+        if name == "bus_too_soon":
+            return True, hw.bus.too_soon
         if name == "sensor_state":
             s = hw.sensor
             return True, dict(streaming=s.streaming, rate_hz=s.rate_hz, filter=s.filter,
