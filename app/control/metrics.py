@@ -9,8 +9,12 @@ run recordings and the UI status share it so each figure has one definition
   the commanded leg forces [N/s];
 - rms_tau_n, max_tau_n: RMS and maximum |tau| of the commanded leg forces [N];
 - reaching_time_s: per axis, the first time after which |s| stays below 1 % of
-  its initial value; the worst axis [s]. An axis that never settles within the
-  run gives +inf; an axis that starts on the surface (|s(0)| = 0) gives 0;
+  its initial value; the worst axis [s]. Only the reaching phase is timed: the
+  samples before the first fault onset (a fault knocks s off the surface by
+  design; eso_peak and the MAE after the fault measure that), and only axes that
+  start off the surface, |s(0)| >= REACHING_MIN_S0 (the others have no reaching
+  phase; 1 % of a tiny s(0) lies below what the encoders resolve). An axis that
+  never settles in the window gives +inf; no axis to time gives 0;
 - eso_peak: the maximum |x3_hat| (any axis) in the 0.5 s after any fault onset
   [m/s^2 or rad/s^2]; 0.0 when there is no onset inside the run or the
   controller has no observer (x3_hat identically 0).
@@ -29,6 +33,7 @@ from app.control.tracking import TrackingResult
 METRIC_KEYS = ("chattering_n_per_s", "rms_tau_n", "max_tau_n", "reaching_time_s", "eso_peak")
 
 REACHING_FRACTION = 0.01   # |s| band for the reaching time, relative to |s(0)|
+REACHING_MIN_S0 = 1e-3     # |s(0)| below this: the axis starts on the surface [units of s]
 PEAK_WINDOW_S = 0.5        # window after a fault onset for eso_peak [s]
 
 
@@ -81,10 +86,23 @@ def reaching_times(t: np.ndarray, s: np.ndarray,
     return out
 
 
-def reaching_time(t: np.ndarray, s: np.ndarray, fraction: float = REACHING_FRACTION) -> float:
-    """Worst axis of `reaching_times` [s] (+inf if an axis never settles)."""
-    r = reaching_times(t, s, fraction)
-    return float(r.max()) if r.size else 0.0
+def reaching_time(t: np.ndarray, s: np.ndarray, fraction: float = REACHING_FRACTION,
+                  min_s0: float = 0.0, t_end: float = math.inf) -> float:
+    """Worst axis of `reaching_times` over t < t_end, among axes with |s(0)| >= min_s0 [s].
+
+    +inf if such an axis never settles; 0.0 if no axis qualifies.
+    """
+    t = np.asarray(t, dtype=float)
+    s = np.asarray(s, dtype=float)
+    if s.ndim == 1:
+        s = s[:, None]
+    m = t < t_end
+    if not m.any():
+        return 0.0
+    axes = np.abs(s[0]) >= min_s0
+    if not axes.any():
+        return 0.0
+    return float(reaching_times(t[m], s[m][:, axes], fraction).max())
 
 
 def eso_peak(t: np.ndarray, x3_hat: np.ndarray, onsets: Iterable[float],
@@ -112,13 +130,15 @@ def tracking_metrics(result: TrackingResult, fault_onsets: tuple[float, ...] = (
     """The five figures of METRIC_KEYS of a run (floats; see the module docstring).
 
     fault_onsets: times [s] after which eso_peak looks for the observer's peak
-    (e.g. `onsets_of(faults)`); empty gives eso_peak = 0.0.
+    (e.g. `onsets_of(faults)`); the first one ends the reaching-time window;
+    empty gives eso_peak = 0.0 and times the reaching over the whole run.
     """
     return {
         "chattering_n_per_s": chattering(result.t, result.tau_command),
         "rms_tau_n": rms(result.tau_command),
         "max_tau_n": peak(result.tau_command),
-        "reaching_time_s": reaching_time(result.t, result.s),
+        "reaching_time_s": reaching_time(result.t, result.s, min_s0=REACHING_MIN_S0,
+                                         t_end=min(fault_onsets, default=math.inf)),
         "eso_peak": eso_peak(result.t, result.x3_hat, fault_onsets),
     }
 

@@ -59,6 +59,16 @@ def test_a_late_excursion_moves_the_reaching_time_and_no_settling_is_inf():
     assert json_safe({"reaching_time_s": math.inf})["reaching_time_s"] is None
 
 
+def test_reaching_is_timed_before_the_fault_on_axes_that_start_off_the_surface():
+    t = np.arange(0, 4.0, 1e-3)
+    s = np.column_stack([0.02 * np.exp(-10 * t), 1e-5 * np.cos(t)])  # axis 1 starts on it
+    s[t >= 2.0, 0] = 0.01                                              # a fault at 2 s
+    assert reaching_time(t, s) == math.inf
+    want = math.log(100) / 10
+    assert reaching_time(t, s, t_end=2.0, min_s0=1e-3) == pytest.approx(want, abs=1e-3)
+    assert reaching_time(t, s[:, 1:], min_s0=1e-3) == 0.0
+
+
 def test_eso_peak_looks_only_after_onsets():
     t = np.arange(0, 10.0, 1e-3)
     x3 = np.zeros((len(t), 6))
@@ -75,7 +85,7 @@ def test_tracking_metrics_has_all_keys_from_a_result():
     t = np.arange(n) * dt
     z = np.zeros((n, 6))
     tau = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)[:, None] * np.ones((1, 6))
-    s = np.exp(-20 * t)[:, None] * np.ones((1, 6))
+    s = 0.01 * np.exp(-20 * t)[:, None] * np.ones((1, 6))
     x3 = z.copy()
     x3[300, 0] = 4.0
     r = TrackingResult("x", t, z, z, z, False, tau, tau, s, z, x3, z, np.zeros(n, bool))
