@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 from pathlib import Path
 
 from app.errors import InputError
@@ -81,26 +80,7 @@ def _list(args) -> int:
 
 
 def _playback(args) -> int:
-    """Serve viser's client next to the recording: open the printed URL to play it."""
-    import functools
-    import http.server
-    import shutil
-    import tempfile
-    from importlib import resources
+    """Serve viser's client and the recording: open the printed URL to play it."""
+    from app.session.playback import serve
 
-    folder = Path(args.dir)
-    rec = folder / "session.viser"
-    if not rec.is_file():
-        raise InputError(f"{rec}: no recording here (run with `haptic-teleop run ... --out DIR`)")
-    site = Path(tempfile.mkdtemp(prefix="haptic-teleop-playback-"))
-    client = resources.files("viser") / "client" / "build" / "index.html"
-    with resources.as_file(client) as index:
-        shutil.copy(index, site / "index.html")
-    shutil.copy(rec, site / "session.viser")
-    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(site))
-    with http.server.ThreadingHTTPServer(("127.0.0.1", args.port), handler) as httpd:
-        print(f"playback: http://127.0.0.1:{args.port}/index.html?playbackPath=session.viser "
-              "(Ctrl-C to stop)", flush=True)
-        with contextlib.suppress(KeyboardInterrupt):
-            httpd.serve_forever()
-    return 0
+    return serve(Path(args.dir), args.port)

@@ -9,22 +9,27 @@ loop's period p99 to about 5 ms (notes/viser-ui-and-browser-tests.md §12).
 The snapshot channel is a seqlock over `multiprocessing.shared_memory`: the
 writer never blocks on a slow reader (latest wins), the reader retries a torn
 read. The simulated device is paced to absolute deadlines (sleep, then a short
-spin); hardware devices pace themselves in `step()`.
+spin); hardware devices pace themselves in `step()`. The ticking thread runs
+at a real-time priority where the OS allows it (`app.session.priority`).
+
+The engine process may die (a crash in a tick, `kill -9`, the OOM killer):
+`EngineProcess.death` then says how, from the last word the process wrote
+(an exception) or from its exit code, and `restart()` starts a fresh one.
 """
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import multiprocessing as mp
-import os
 import pickle
 import queue
 import signal
 import struct
+import threading
 import time
 from dataclasses import dataclass
 from multiprocessing import shared_memory
+from pathlib import Path
 
 import numpy as np
 
@@ -99,6 +104,42 @@ def dispatch(engine, msg: dict, spec: EngineSpec):
     except (InputError, KeyError, TypeError, ValueError) as exc:
         engine.events.append(f"error: {cmd}: {exc}")
     return engine
+
+
+# What a user's scenario file can make its operator throw before the readers learn to refuse it
+# (an empty or truncated .npz, a zero period): refused here, never a dead engine.
+OPERATOR_FAILURES = (ArithmeticError, LookupError, ValueError, EOFError, OSError)
+PROBE_TICK_S = 1e-3   # the operator is asked for its wrench at 0 and at one tick [s]
+
+
+def check_scenario(path: str | Path) -> Path:
+    """Everything the engine's `load_scenario` builds from a file, built first in the calling
+    (UI) process: the scenario, its device description, world and operator, and the
+    operator's first two ticks. Returns the `Scenario`; raises `InputError`.
+
+    Only the device is left out (the engine keeps its own). Run before sending
+    `load_scenario`, so that a bad file is refused where the user typed it.
+    """
+    from app.session.build import description_of, make_operator
+    from app.session.scenario import load_scenario
+    from app.teleop.mapping import HandleMapping
+    from app.teleop.world_file import load_world
+
+    scenario = load_scenario(path)
+    description_of(scenario)
+    world = load_world(scenario.world)
+    mapping = HandleMapping(travel_x_m=scenario.travel, travel_y_m=scenario.travel,
+                            dead_zone=scenario.dead_zone, expo=scenario.expo)
+    try:
+        operator = make_operator(scenario, world, mapping, PROBE_TICK_S, 1.0)
+        if operator is not None:
+            zero = np.zeros(6)
+            for t in (0.0, PROBE_TICK_S):
+                operator.hand_wrench(t, zero, zero)
+    except OPERATOR_FAILURES as exc:
+        raise InputError(f"scenario {str(path)!r}: its [operator] cannot run "
+                         f"({type(exc).__name__}: {exc})") from None
+    return scenario
 
 
 class SnapshotChannel:
@@ -178,8 +219,9 @@ class LoopTimer:
                 "overruns": self.overruns}
 
 
-def publish(channel: SnapshotChannel, engine, timer: LoopTimer) -> None:
+def publish(channel: SnapshotChannel, engine, timer: LoopTimer, scheduling: str) -> None:
     stats = timer.stats()
+    stats["scheduling"] = scheduling
     snap = dataclasses.replace(engine.snapshot(), loop_rate_hz=stats["loop_rate_hz"],
                                tick_p50_ms=stats["tick_p50_ms"],
                                tick_p99_ms=stats["tick_p99_ms"])
@@ -188,9 +230,9 @@ def publish(channel: SnapshotChannel, engine, timer: LoopTimer) -> None:
 
 def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
     """The engine process: build, then tick at the device period until `stop` or "quit"."""
+    from app.session.priority import raise_priority
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the main process orders the shutdown
-    with contextlib.suppress(OSError):
-        os.nice(-10)   # ahead of the UI and the browser for the CPU, where allowed
     channel = SnapshotChannel(shm_name)
     try:
         engine = build_engine(spec)
@@ -203,9 +245,11 @@ def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
     period = engine.device.period
     every = max(1, int(round(1.0 / (spec.publish_hz * period))))
     timer = LoopTimer()
-    publish(channel, engine, timer)
+    scheduling = raise_priority()   # after the build: compiling never runs real-time
+    publish(channel, engine, timer, scheduling)
     ready.set()
     deadline = time.perf_counter()
+    failure = None
     try:
         while not stop.is_set():
             while True:
@@ -221,7 +265,7 @@ def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
             engine.step()
             timer.record(t0, time.perf_counter())
             if timer.n % every == 0:
-                publish(channel, engine, timer)
+                publish(channel, engine, timer, scheduling)
             if not paced:
                 continue
             deadline += period
@@ -233,9 +277,14 @@ def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
                 time.sleep(deadline - now - SPIN_S)
             while time.perf_counter() < deadline:
                 pass
+    except Exception as exc:   # dying anyway: leave the UI its cause, then the traceback
+        failure = f"{type(exc).__name__}: {exc}"
+        raise
     finally:
         engine.estop("engine process stopping")
-        publish(channel, engine, timer)
+        publish(channel, engine, timer, scheduling)
+        if failure:
+            channel.write(("died", failure))
         engine.device.close()
         channel.close()
 
@@ -245,33 +294,54 @@ class EngineProcess:
 
     `send(cmd, **args)` queues a command; `latest()` returns (Snapshot, timing dict)
     when a new one arrived, else None; `shutdown()` e-stops, stops and joins.
+    `death` describes an engine that stopped without being told to (else None);
+    `deaths` lists every such death of this handle; `restart()` starts a new one.
     """
 
     def __init__(self, spec: EngineSpec = EngineSpec(), timeout_s: float = 60.0) -> None:
-        ctx = mp.get_context("spawn")
         self.spec = spec
-        self.channel = SnapshotChannel()
-        self.commands = ctx.Queue()
-        self._stop, ready = ctx.Event(), ctx.Event()
-        self.process = ctx.Process(target=serve, name="haptic-engine", daemon=True,
-                                   args=(spec, self.commands, self.channel.name, self._stop,
-                                         ready))
-        self.process.start()
-        if not ready.wait(timeout_s):
-            self.shutdown()
+        self.timeout_s = timeout_s
+        self.deaths: list[str] = []
+        self._starts = 0                 # processes started; at most one death each
+        self._open = False
+        self._lock = threading.Lock()    # the frame thread reads while a restart swaps
+        self._start()
+
+    def _start(self) -> None:
+        """Spawn and wait for the first snapshot; the frame thread keeps reading meanwhile
+        (nothing), so the swap to the new process happens under the lock at the end."""
+        ctx = mp.get_context("spawn")
+        channel, commands = SnapshotChannel(), ctx.Queue()
+        stop, ready = ctx.Event(), ctx.Event()
+        process = ctx.Process(target=serve, name="haptic-engine", daemon=True,
+                              args=(self.spec, commands, channel.name, stop, ready))
+        process.start()
+        with self._lock:
+            self._starts += 1
+            self.process, self.channel, self.commands, self._stop = (process, channel,
+                                                                     commands, stop)
+            self._open, self._last_word = True, None
+        if not ready.wait(self.timeout_s):
+            self._close()
             raise RuntimeError("engine process did not start")
-        first = self.channel.read()
+        with self._lock:
+            first = self.channel.read()
         if isinstance(first, tuple) and first[0] == "error":
-            self.shutdown()
+            self._close()
             raise InputError(first[1])
         self.current = first
 
     def send(self, cmd: str, **args) -> None:
-        if self.process.is_alive():
-            self.commands.put({"cmd": cmd, **args})
+        with self._lock:
+            if self.process.is_alive():
+                self.commands.put({"cmd": cmd, **args})
 
     def latest(self):
-        got = self.channel.read()
+        with self._lock:
+            got = self.channel.read() if self._open else None
+        if isinstance(got, tuple) and got[0] == "died":
+            self._last_word = got[1]
+            return None
         if got is not None:
             self.current = got
         return got
@@ -280,17 +350,57 @@ class EngineProcess:
     def alive(self) -> bool:
         return self.process.is_alive()
 
+    @property
+    def death(self) -> str | None:
+        """How the engine process ended, if nobody asked it to; else None."""
+        if self.process.is_alive() or self._stop.is_set():
+            return None
+        self.latest()   # its last word, if it had the time to say one
+        code = self.process.exitcode
+        if self._last_word:
+            return f"{self._last_word} (exit code {code})"
+        if code is not None and code < 0:
+            return f"killed by {signal.Signals(-code).name}"
+        return f"exit code {code}"
+
+    def note_death(self) -> str | None:
+        """The death, counted once in `deaths`; None while the engine runs."""
+        death = self.death
+        if death is not None and len(self.deaths) < self._starts:
+            self.deaths.append(death)
+        return death
+
+    def restart(self) -> None:
+        """A fresh engine process on the original spec (after a death, or to start over).
+
+        Raises InputError or RuntimeError if it cannot start; the handle then stays dead.
+        """
+        self.note_death()
+        self.shutdown()
+        self._start()
+
     def shutdown(self, timeout_s: float = 5.0) -> None:
         """Device to its safe state first (e-stop), then stop the loop, then close."""
         if self.process.is_alive():
-            self.send("estop", reason="shutdown")
+            self.commands.put({"cmd": "estop", "reason": "shutdown"})
             time.sleep(0.05)
-            self.send("quit")
+            self.commands.put({"cmd": "quit"})
             self._stop.set()
             self.process.join(timeout_s)
             if self.process.is_alive():
                 self.process.terminate()
                 self.process.join(1.0)
+        self._close()
+
+    def _close(self) -> None:
+        self._stop.set()
+        with self._lock:
+            if not self._open:
+                return
+            self._open = False
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join(1.0)
         self.commands.close()
         self.commands.join_thread()
         self.channel.close()

@@ -5,10 +5,16 @@ writes it to the scene, the gizmo, the status lines and the plots in one
 `server.atomic()` block, then flushes (notes §3: 1 ms instead of ~13 ms to
 the client). Widgets and the gizmo send commands to the engine; the UI holds
 no control logic.
+
+Only the controlling client changes anything: buttons check `ControlLock`, every
+other widget is held by `WidgetGate`. If the engine process dies, the UI keeps
+serving, says so in the status line and to every browser, and offers "Restart
+engine"; the `ui` command then never exits 0.
 """
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
 
@@ -18,7 +24,7 @@ from app.errors import InputError
 from app.session.build import description_of
 from app.session.scenario import default_scenario, load_scenario
 from app.teleop.world_file import load_world
-from app.ui.control import ControlLock
+from app.ui.control import ControlLock, WidgetGate
 from app.ui.hand import HandInput
 from app.ui.panel import Panel
 from app.ui.plots import Plots
@@ -45,13 +51,15 @@ class UiApp:
         server = self.server
         server.gui.configure_theme(show_share_button=False, control_width="large")
         self.lock = ControlLock(on_release=self._deadman)
+        self.gate = WidgetGate(server, self.lock, self._refuse_id)
+        self.engine_down: str | None = None   # why the engine is not running, else None
         self.scene = SceneView(server, self.desc, world)
         self._world_shown = snap.world_name
         self.recorder = Recorder(server)
         tabs = server.gui.add_tab_group()
         with tabs.add_tab("Control", viser.Icon.SETTINGS):
             self.panel = Panel(server, self)
-            self.hand = HandInput(server, self.scene, self.send, self.lock)
+            self.hand = HandInput(server, self.scene, self.send, self.gate)
         with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
             self.plots = Plots(server, maxlen=int(frame_hz * 10) + 10)
         self.lock.listeners.append(lambda: self.panel.show_control(self.lock.owner))
@@ -92,6 +100,43 @@ class UiApp:
             client.add_notification("Not in control", f"client {self.lock.owner} controls; "
                                     "press Take control", auto_close_seconds=3.0)
 
+    def _refuse_id(self, client_id: int) -> None:
+        self.refuse(self.server.get_clients().get(client_id))
+
+    def restart_engine(self, client=None) -> None:
+        """A fresh engine process (blocks this callback's thread while it starts)."""
+        from app.cli import INPUT_ERRORS
+
+        self.engine_down = "restarting"
+        try:
+            self.engine.restart()
+        except (*INPUT_ERRORS, RuntimeError) as exc:
+            self.engine_down = f"did not restart ({exc})"
+            if client is not None:
+                client.add_notification("Engine", f"restart failed: {exc}", color="red",
+                                        auto_close_seconds=10.0)
+            return
+        self.engine_down = None
+        self._world_shown = None   # redraw the world the new engine runs
+        self.hand.release()
+        self.panel.resend()
+        for c in self.server.get_clients().values():
+            c.add_notification("Engine", "engine process restarted", auto_close_seconds=3.0)
+
+    def _watch_engine(self) -> None:
+        """Once per frame: notice an engine death, tell everyone, offer the restart."""
+        if self.engine_down is not None or self.engine.alive:
+            return
+        death = self.engine.note_death()
+        if death is None:
+            return   # stopped on purpose (shutting down)
+        self.engine_down = f"died: {death}"
+        print(f"haptic-teleop: engine process died ({death}); the UI keeps serving, "
+              "press Restart engine", file=sys.stderr, flush=True)
+        for c in self.server.get_clients().values():
+            c.add_notification("Engine process died", f"{death}. Press Restart engine.",
+                               color="red", auto_close_seconds=10.0)
+
     def _deadman(self) -> None:
         self.hand.release()
 
@@ -105,9 +150,12 @@ class UiApp:
         period = 1.0 / self.frame_hz
         deadline = time.perf_counter()
         while not self._stop.is_set():
+            self._watch_engine()
             got = self.engine.latest()
             if got is not None:
                 self.frame(*got)
+            elif self.engine_down != self._down_shown:
+                self.frame(*self.engine.current)   # the last state, with the death shown
             deadline = max(deadline + period, time.perf_counter() - period)
             self._stop.wait(max(0.0, deadline - time.perf_counter()))
 
@@ -116,13 +164,14 @@ class UiApp:
         and `frame_cpu_ms` (the latter without the time other processes held the core)."""
         t0, c0 = time.perf_counter(), time.thread_time()
         self.timing = timing
+        self._down_shown = self.engine_down
         if snap.world_name != self._world_shown:
             self._world_shown = snap.world_name
             self._switch_world(snap.world_name)
         with self.server.atomic():
             self.scene.update(snap)
             self.hand.update(snap)
-            self.panel.update(snap, timing, self.engine.alive)
+            self.panel.update(snap, timing, self.engine_down)
             self.plots.update(snap)
         self.recorder.frame(snap)
         self.server.flush()
@@ -137,7 +186,7 @@ class UiApp:
         self.scene.set_world(world)
         self.plots.clear()
         if self.panel.world.value != name and name in self.panel.world.options:
-            self.panel.world.value = name
+            self.gate.show(self.panel.world, name)   # follow the engine; send nothing
 
     def close(self) -> None:
         """E-stop and stop the engine first (device safe), then the frames, then the server."""

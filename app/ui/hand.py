@@ -11,6 +11,11 @@ onto a comfortable ±4 cm drag.
 
 The constant push (Hand folder) holds a fixed target offset in x and y [mm]
 from home while its checkbox is ticked: the same virtual hand, held still.
+
+Only the controlling client moves the hand: the push widgets are held by the
+`WidgetGate`, and a gizmo drag from anyone else is put back where the
+controller left it as it arrives (the target sent is always the controller's
+own last gizmo pose, never one another client wrote into the shared handle).
 """
 
 from __future__ import annotations
@@ -30,12 +35,17 @@ def target_from_drag(displacement) -> tuple[float, float]:
 
 
 class HandInput:
-    """The gizmo and the push sliders; `send(cmd, **args)` goes to the engine."""
+    """The gizmo and the push sliders; `send(cmd, **args)` goes to the engine; `gate` is the
+    UI's `WidgetGate` (and its lock)."""
 
-    def __init__(self, server: viser.ViserServer, scene, send, lock) -> None:
-        self.server, self.scene, self.send, self.lock = server, scene, send, lock
+    def __init__(self, server: viser.ViserServer, scene, send, gate) -> None:
+        from viser._messages import TransformControlsUpdateMessage
+
+        self.server, self.scene, self.send = server, scene, send
+        self.gate, self.lock = gate, gate.lock
         self.rest = scene.handle_top(scene.geometry.home)
         self.dragging: int | None = None
+        self._pose = np.asarray(self.rest, float)   # the controller's last gizmo position
         self.gizmo = server.scene.add_transform_controls(
             "/hand", scale=GIZMO_SCALE_M, position=self.rest, active_axes=(True, True, False),
             disable_rotations=True, depth_test=False)
@@ -49,33 +59,51 @@ class HandInput:
             self.push_y = gui.add_slider("Push y [mm]", min=-20.0, max=20.0, step=0.5,
                                          initial_value=0.0)
             self.push = gui.add_checkbox("Hold push", False)
-        for h in (self.push_x, self.push_y, self.push):
-            h.on_update(self._on_push)
+        gate.guard(self.push_x, self._push_moved)
+        gate.guard(self.push_y, self._push_moved)
+        gate.guard(self.push, self._push_toggled)
+        # viser has no public hook on the raw gizmo stream (it sees every websocket)
+        server._websock_server.register_handler(  # noqa: SLF001
+            TransformControlsUpdateMessage, self._incoming_pose)
+
+    def _incoming_pose(self, client_id: int, message) -> None:
+        """A drag update, on viser's event loop right after viser wrote it into the gizmo:
+        the controller's is sent in arrival order; anyone else's is put back at once."""
+        if message.name != self.gizmo.name:
+            return
+        if self.lock.allowed(client_id):
+            self._pose = np.asarray(message.position, float)
+            self.dragging = client_id
+            self.send("set_hand_target", offset=target_from_drag(self._pose - self.rest))
+        else:
+            self.gizmo.position = self._pose if self.dragging is not None else self.rest
 
     def _on_gizmo(self, event: viser.TransformControlsEvent) -> None:
+        """Drag start and end (the updates go through `_incoming_pose`)."""
         if not self.lock.allowed(event.client_id):
-            return   # the frame loop puts the gizmo back on the handle
+            return
         if event.phase == "end":
             self.dragging = None
             self.send("release_hand")
-            return
-        self.dragging = event.client_id
-        self.send("set_hand_target", offset=target_from_drag(event.target.position - self.rest))
 
-    def _on_push(self, event) -> None:
-        if event.client_id is not None and not self.lock.allowed(event.client_id):
-            return
-        if self.push.value:
-            self.send("set_hand_target", offset=(self.push_x.value / 1e3,
-                                                 self.push_y.value / 1e3))
-        elif event.target is self.push:
+    def _push_target(self) -> None:
+        v = self.gate.value
+        self.send("set_hand_target", offset=(v(self.push_x) / 1e3, v(self.push_y) / 1e3))
+
+    def _push_moved(self) -> None:
+        if self.gate.value(self.push):
+            self._push_target()
+
+    def _push_toggled(self) -> None:
+        if self.gate.value(self.push):
+            self._push_target()
+        else:
             self.send("release_hand")
 
     def release(self) -> None:
         """Deadman: let go (controller left, or control changed hands)."""
         self.dragging = None
-        if self.push.value:
-            self.push.value = False
+        self.gate.show(self.push, False)
         self.send("release_hand")
 
     def update(self, snap) -> None:

@@ -1,8 +1,10 @@
 """The control panel: widgets whose callbacks send engine commands; no control logic here.
 
-Every callback passes through `ControlLock.allowed` except E-stop (any
-client may stop the device). A refused widget change is put back to the value
-it had, so all clients keep showing what the engine runs.
+Every button passes through `ControlLock.allowed` except E-stop (any client
+may stop the device); every other state-changing widget is gated by
+`WidgetGate`, which puts a change from anyone but the controller back at the
+time of the change. Commands read the gate's accepted values, never a widget's
+live one, so all clients keep showing what the engine runs.
 """
 
 from __future__ import annotations
@@ -38,10 +40,14 @@ def faulty_text(snap) -> str:
             else "**Faulty legs:** none")
 
 
-def status_text(snap, timing: dict, engine_alive: bool = True) -> str:
-    """The status lines: state, loop timing, robot, mission (markdown)."""
-    if not engine_alive:
-        return "**Status:** engine process stopped"
+def status_text(snap, timing: dict, engine_down: str | None = None) -> str:
+    """The status lines: state, loop timing and priority, robot, mission (markdown).
+
+    engine_down: why the engine process is not running (None while it runs).
+    """
+    if engine_down is not None:
+        return (f"**Status:** engine process {engine_down} · the device is not driven · "
+                "press Restart engine")
     device = snap.safety_state
     if snap.safety_reason and device != "running":
         device += f" ({snap.safety_reason})"
@@ -54,7 +60,8 @@ def status_text(snap, timing: dict, engine_alive: bool = True) -> str:
     return (f"**Status:** {snap.state} · t {snap.t:.1f} s · device {device}\n\n"
             f"loop {snap.loop_rate_hz:.0f} Hz · tick p50 {snap.tick_p50_ms:.2f} / "
             f"p99 {snap.tick_p99_ms:.2f} ms · period p99 "
-            f"{timing.get('period_p99_ms', 0.0):.2f} ms\n\n"
+            f"{timing.get('period_p99_ms', 0.0):.2f} ms · engine "
+            f"{timing.get('scheduling', 'normal')}\n\n"
             f"robot x {x:.2f} y {y:.2f} m · mission {mission} · collisions {snap.collisions}"
             f" · clearance {snap.clearance:.2f} m (min {min_c})")
 
@@ -70,6 +77,9 @@ class Panel:
         self.control = gui.add_markdown("**Control:** nobody")
         self.take = gui.add_button("Take control", icon=viser.Icon.HAND_STOP)
         self.take.on_click(lambda e: e.client_id is not None and app.lock.take(e.client_id))
+        self.restart = gui.add_button("Restart engine", color="orange", visible=False,
+                                      icon=viser.Icon.REFRESH)
+        self.restart.on_click(self._restart)
         with gui.add_folder("Session"):
             self.start = gui.add_button("Start", color="green", icon=viser.Icon.PLAYER_PLAY)
             self.pause = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
@@ -85,24 +95,24 @@ class Panel:
         self._button(self.reset, "reset")
         self.estop.on_click(lambda e: app.send("estop", reason="e-stop pressed"))
         self.estop_key.on_trigger(lambda e: app.send("estop", reason="e-stop (Space)"))
-        self._guard(self.world, lambda h: app.set_world(h.value))
+        self._guard(self.world, lambda: app.set_world(self._v(self.world)))
         with gui.add_folder("Controller"):
             self.controller = gui.add_dropdown("Controller", tuple(CONTROLLER_KEYS),
                                                initial_value=DISPLAY_NAMES["proposed"])
             self.gains = gui.add_dropdown("Gain preset", tuple(GAIN_PRESETS),
                                           initial_value="simulation")
         for h in (self.controller, self.gains):
-            self._guard(h, lambda _h: app.send(
-                "set_controller", name=CONTROLLER_KEYS[self.controller.value],
-                preset=self.gains.value))
+            self._guard(h, lambda: app.send(
+                "set_controller", name=CONTROLLER_KEYS[self._v(self.controller)],
+                preset=self._v(self.gains)))
         self._faults(gui)
         with gui.add_folder("Force feedback"):
             self.fb_on = gui.add_checkbox("Feedback on", True)
             self.fb_gain = gui.add_slider("Feedback gain", min=0.0, max=3.0, step=0.1,
                                           initial_value=1.0)
         for h in (self.fb_on, self.fb_gain):
-            self._guard(h, lambda _h: app.send("set_feedback", enabled=self.fb_on.value,
-                                               gain=self.fb_gain.value))
+            self._guard(h, lambda: app.send("set_feedback", enabled=self._v(self.fb_on),
+                                            gain=self._v(self.fb_gain)))
         self._scenario_and_record(gui)
         with gui.add_folder("Camera", expand_by_default=False):
             for name in app.camera_names():
@@ -122,11 +132,27 @@ class Panel:
             self.rho = gui.add_slider("Leg rho", min=0.0, max=0.9, step=0.05, initial_value=0.0)
             self.bias = gui.add_slider("Leg bias f [N]", min=-5.0, max=5.0, step=0.1,
                                        initial_value=0.0)
-        self._button(inject, "inject_faults", lambda: {"preset": self.fault_preset.value})
+        self._button(inject, "inject_faults", lambda: {"preset": self._v(self.fault_preset)})
         self._button(clear, "clear_faults")
+        self._guard(self.fault_preset)
+        self._guard(self.leg, self._show_leg)
         for h in (self.rho, self.bias):
-            self._guard(h, lambda _h: app.send("set_leg_fault", leg=int(self.leg.value),
-                                               rho=self.rho.value, bias=self.bias.value))
+            self._guard(h, lambda: app.send("set_leg_fault", leg=int(self._v(self.leg)),
+                                            rho=self._v(self.rho), bias=self._v(self.bias)))
+
+    def resend(self) -> None:
+        """After an engine restart: the new engine runs what the widgets show."""
+        self.app.send("set_controller", name=CONTROLLER_KEYS[self._v(self.controller)],
+                      preset=self._v(self.gains))
+        self.app.send("set_feedback", enabled=self._v(self.fb_on), gain=self._v(self.fb_gain))
+        self._show_leg()
+
+    def _show_leg(self) -> None:
+        """The sliders show the chosen leg's fault as the engine runs it."""
+        snap = self.app.engine.current[0]
+        i = int(self._v(self.leg)) - 1
+        self.app.gate.show(self.rho, round(float(snap.rho[i]), 2))
+        self.app.gate.show(self.bias, round(float(snap.bias[i]), 1))
 
     def _scenario_and_record(self, gui) -> None:
         app = self.app
@@ -134,6 +160,7 @@ class Panel:
             self.scenario_path = gui.add_text("Scenario file", "thesis-teleop")
             run = gui.add_button("Run scenario")
             live = gui.add_button("Live hand")
+        self._guard(self.scenario_path)
         run.on_click(self._run_scenario)
         self._button(live, "set_operator", lambda: {"operator": None})
         with gui.add_folder("Record", expand_by_default=False):
@@ -156,30 +183,32 @@ class Panel:
                 self.app.refuse(event.client)
         button.on_click(click)
 
-    def _guard(self, handle, apply) -> None:
-        """Apply a widget change from the controller; put anyone else's back."""
-        state = {"value": handle.value, "reverting": False}
+    def _guard(self, handle, apply=None) -> None:
+        """`apply()` after a change from the controller; anyone else's is put back."""
+        self.app.gate.guard(handle, apply)
 
-        def changed(event) -> None:
-            if state["reverting"]:
-                state["reverting"] = False
-                return
-            if self.app.lock.allowed(event.client_id):
-                state["value"] = handle.value
-                apply(handle)
-            else:
-                state["reverting"] = True
-                handle.value = state["value"]
-                self.app.refuse(event.client)
-        handle.on_update(changed)
+    def _v(self, handle):
+        """The value the controller set (never a refused change still on its way back)."""
+        return self.app.gate.value(handle)
+
+    def _restart(self, event) -> None:
+        if self.app.lock.allowed(event.client_id):
+            self.app.restart_engine(event.client)
+        else:
+            self.app.refuse(event.client)
 
     def _run_scenario(self, event) -> None:
+        """Validated here, in the UI process: a bad file never reaches the engine."""
+        from app.cli import INPUT_ERRORS
+        from app.session.process import check_scenario
+
         if not self.app.lock.allowed(event.client_id):
             self.app.refuse(event.client)
             return
         try:
-            path = check_scenario_path(self.scenario_path.value)
-        except InputError as exc:
+            path = check_scenario_path(self._v(self.scenario_path))
+            check_scenario(path)
+        except INPUT_ERRORS as exc:
             if event.client is not None:
                 event.client.add_notification("Scenario", str(exc), color="red",
                                               auto_close_seconds=5.0)
@@ -188,6 +217,9 @@ class Panel:
         self.app.send("start")
 
     def _toggle_record(self, event) -> None:
+        if not self.app.lock.allowed(event.client_id):
+            self.app.refuse(event.client)
+            return
         rec = self.app.recorder
         if rec.recording:
             rec.stop()
@@ -198,8 +230,10 @@ class Panel:
             self.record.label = "Stop recording"
             self.get_viser.disabled = self.get_csv.disabled = True
 
-    def update(self, snap, timing: dict, alive: bool) -> None:
-        self.status.content = status_text(snap, timing, alive)
+    def update(self, snap, timing: dict, engine_down: str | None) -> None:
+        self.status.content = status_text(snap, timing, engine_down)
+        if self.restart.visible != (engine_down is not None):
+            self.restart.visible = engine_down is not None
         text = faulty_text(snap)
         if text != self.faulty.content:
             self.faulty.content = text

@@ -106,6 +106,7 @@ class FakeEngine:
         self.current = (snap, {"period_p99_ms": 1.0})
         self.spec = EngineSpec()
         self.alive = True
+        self.deaths: list = []
         self.sent: list = []
 
     def send(self, cmd, **args):
@@ -154,12 +155,15 @@ def test_gizmo_events_from_the_controller_only(ui):
     fake, hand = ui.engine, ui.hand
     ui.lock.owner = 7
     fake.sent.clear()
-    moved = SimpleNamespace(position=hand.rest + (0.04, 0.0, 0.0))
-    hand._on_gizmo(SimpleNamespace(client_id=8, phase="update", target=moved))
-    assert fake.sent == []                                  # not the controller: ignored
-    hand._on_gizmo(SimpleNamespace(client_id=7, phase="update", target=moved))
+    moved = SimpleNamespace(name=hand.gizmo.name, position=hand.rest + (0.04, 0.0, 0.0))
+    hand._incoming_pose(8, moved)
+    assert fake.sent == []                                  # not the controller: put back
+    assert np.allclose(hand.gizmo.position, hand.rest)
+    hand._incoming_pose(7, moved)
     assert fake.sent[-1][0] == "set_hand_target"
     assert fake.sent[-1][1]["offset"][0] == pytest.approx(0.04 * HAND_GAIN)
+    hand._on_gizmo(SimpleNamespace(client_id=8, phase="end", target=moved))
+    assert fake.sent[-1][0] == "set_hand_target"            # another's drag end: nothing
     hand._on_gizmo(SimpleNamespace(client_id=7, phase="end", target=moved))
     assert fake.sent[-1] == ("release_hand", {})
     ui.lock.disconnect(7)                                   # deadman
