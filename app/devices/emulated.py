@@ -11,8 +11,11 @@ memory, standing in for a real hand on the handle, so scripted operators
 work as on the simulated device. The emulators run in their own process so
 that the control loop and the bus thread here do not compete with them for
 one GIL (in one process that made replies and sensor frames late enough to
-trip the safety). Only inside a daemon process (the UI's engine process), which
-multiprocessing forbids to start children, do they run as threads here instead.
+trip the safety). With `config.echo == "on"` the bus emulator echoes every
+byte, as an RS-485 adapter whose receiver stays on while it sends; `min_gap_s`
+makes it a strict bus that drops packets sent too soon after the previous one.
+Only inside a daemon process (the UI's engine process), which multiprocessing
+forbids to start children, do they run as threads here instead.
 """
 
 from __future__ import annotations
@@ -38,22 +41,23 @@ class EmulatedHardwareDevice(HardwareDevice):
 
     def __init__(self, desc: DeviceDescription, seed: int = 0,
                  config: HardwareConfig | None = None,
-                 calibration: Sequence[LegCalibration] | None = None) -> None:
+                 calibration: Sequence[LegCalibration] | None = None,
+                 min_gap_s: float = 0.0) -> None:
         from drivers.emulators.mujoco_plant import MujocoPlant
 
         config = config or HardwareConfig()
         legs = tuple(calibration or nominal_calibration(desc))
         ids = [c.device_id for c in legs]
+        bus = dict(bus_baud=config.bus_baud, sensor_baud=config.sensor_baud,
+                   echo=config.echo == "on", min_gap_s=min_gap_s)
         if multiprocessing.current_process().daemon:
             # A daemon process (the UI's engine process) may not start children:
             # the emulators run as threads here, sharing this process's GIL.
             self.hardware = EmulatedHardware(MujocoPlant(desc, seed=seed), ids, legs,
-                                             bus_baud=config.bus_baud,
-                                             sensor_baud=config.sensor_baud).start()
+                                             **bus).start()
         else:
             self.hardware = EmulatorProcess(
-                functools.partial(MujocoPlant, desc, seed=seed), ids, legs,
-                bus_baud=config.bus_baud, sensor_baud=config.sensor_baud)
+                functools.partial(MujocoPlant, desc, seed=seed), ids, legs, **bus)
             try:
                 self.hardware.start()
             except EmulatorError as exc:

@@ -5,8 +5,10 @@
                 calibration="calib.toml")
     open_device("emulated", desc)        # the real driver stack against pty emulators
 
-`add_device_options` adds `--device`, `--actuators`, `--ft`, `--baud` and
-`--calibration` to a command; `device_from_args` opens what they name.
+`add_device_options` adds `--device`, `--actuators`, `--ft`, `--baud`,
+`--echo`, `--calibration` and the bus timing profile (`--write-gap-ms`,
+`--read-gap-ms`, `--turnaround-ms`) to a command; `device_from_args` opens
+what they name.
 Without a calibration file the hardware uses the nominal counts map over the
 description's stroke; `calibration_warning` gives the CLI the line to print.
 """
@@ -19,6 +21,7 @@ from pathlib import Path
 from app.device import HapticDevice
 from app.device_file import DeviceDescription
 from app.errors import InputError
+from drivers.mightyzap import ECHO_MODES
 
 DEVICE_KINDS = ("sim", "real", "emulated")
 DEFAULT_BAUD = 57600
@@ -26,20 +29,23 @@ DEFAULT_BAUD = 57600
 
 def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,
                 actuators_port: str | None = None, ft_port: str | None = None,
-                baud: int = DEFAULT_BAUD, calibration: str | Path | None = None
+                baud: int = DEFAULT_BAUD, calibration: str | Path | None = None,
+                echo: str = "auto", write_gap_ms: float | None = None,
+                read_gap_ms: float | None = None, turnaround_ms: float | None = None
                 ) -> HapticDevice:
-    """The device of `kind` ("sim", "real" or "emulated"); bad input is an `InputError`."""
+    """The device of `kind` ("sim", "real" or "emulated"); bad input is an `InputError`.
+
+    `echo` (auto, on, off) and the gaps [ms] (None = the manual's) are the hardware's
+    bus settings; on "emulated", `echo="on"` also makes the bus emulator echo."""
     if kind == "sim":
         from app.devices.simulated import SimulatedDevice
 
         return SimulatedDevice(desc, seed=seed)
     if kind not in DEVICE_KINDS:
         raise InputError(f"device {kind!r}: expected one of {', '.join(DEVICE_KINDS)}")
-    from app.devices.hardware import HardwareConfig, HardwareDevice
+    from app.devices.hardware import HardwareDevice
 
-    if baud <= 0:
-        raise InputError(f"--baud {baud}: must be > 0")
-    config = HardwareConfig(bus_baud=baud)
+    config = hardware_config(baud, echo, write_gap_ms, read_gap_ms, turnaround_ms)
     legs = _calibration(calibration)
     if kind == "emulated":
         from app.devices.emulated import EmulatedHardwareDevice
@@ -50,6 +56,23 @@ def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,
     if not ft_port:
         raise InputError("--device real needs --ft PORT (the RFT80 sensor port)")
     return HardwareDevice(desc, actuators_port, ft_port, config, legs)
+
+
+def hardware_config(baud: int = DEFAULT_BAUD, echo: str = "auto",
+                    write_gap_ms: float | None = None, read_gap_ms: float | None = None,
+                    turnaround_ms: float | None = None):
+    """A `HardwareConfig` from user-facing bus settings (gaps in ms; None = default)."""
+    from app.devices.hardware_config import HardwareConfig
+
+    if baud <= 0:
+        raise InputError(f"--baud {baud}: must be > 0")
+    given = {"write_gap_s": write_gap_ms, "read_gap_s": read_gap_ms,
+             "turnaround_s": turnaround_ms}
+    for key, value in given.items():
+        if value is not None and not 0.0 <= value <= 1000.0:
+            raise InputError(f"{key[:-2]}_ms {value:g}: must be in 0..1000 ms")
+    return HardwareConfig(bus_baud=baud, echo=echo,
+                          **{k: v / 1e3 for k, v in given.items() if v is not None})
 
 
 def _calibration(path: str | Path | None):
@@ -83,10 +106,30 @@ def add_device_options(parser: argparse.ArgumentParser) -> None:
                    help=f"actuator bus baud rate (default {DEFAULT_BAUD})")
     g.add_argument("--calibration", metavar="FILE",
                    help="actuator calibration TOML from `hw calibrate` (default: nominal map)")
+    add_bus_options(g)
+
+
+def add_bus_options(parser) -> None:
+    """`--echo auto|on|off` and the bus timing profile [ms] (default: the manual's gaps)."""
+    parser.add_argument("--echo", choices=ECHO_MODES, default="auto",
+                        help="RS-485 adapter echo: auto detects it at open (default auto)")
+    parser.add_argument("--write-gap-ms", type=float, metavar="MS",
+                        help="bus quiet time after a write (default 5, the manual's)")
+    parser.add_argument("--read-gap-ms", type=float, metavar="MS",
+                        help="bus quiet time after a reply (default 10, the manual's)")
+    parser.add_argument("--turnaround-ms", type=float, metavar="MS",
+                        help="reply turnaround per exchange in the rate budget (default 1)")
 
 
 def device_from_args(args: argparse.Namespace, desc: DeviceDescription,
                      seed: int = 0) -> HapticDevice:
     """The device the `add_device_options` options name."""
     return open_device(args.device, desc, seed=seed, actuators_port=args.actuators,
-                       ft_port=args.ft, baud=args.baud, calibration=args.calibration)
+                       ft_port=args.ft, baud=args.baud, calibration=args.calibration,
+                       **bus_settings(args))
+
+
+def bus_settings(args: argparse.Namespace) -> dict:
+    """`open_device` keywords of the `add_bus_options` options."""
+    return dict(echo=args.echo, write_gap_ms=args.write_gap_ms, read_gap_ms=args.read_gap_ms,
+                turnaround_ms=args.turnaround_ms)

@@ -27,14 +27,20 @@ Parameters: `HardwareConfig` and `VirtualLegConfig`.
 Rates. The control loop runs at 1 kHz on the wall clock: `step` sleeps to
 the next 1 ms deadline. The bus runs in its own thread, one cycle = sync
 write of the six goal positions and of the six goal currents, then six
-present-position loads, at `bus_rate_hz`, computed from the baud rate and
-packet sizes by `drivers.bus_timing` (162 bytes and 6 exchanges a cycle:
-34 ms, 29 Hz at 57600 bps; 20 ms, 50 Hz at 115200 bps) and never exceeded; it
+present-position loads, at `bus_rate_hz`, computed from the baud rate, the
+packet sizes and the bus profile's gaps by `drivers.bus_timing` (162 bytes, 6
+exchanges, 2 write and 6 read gaps a cycle: with the manual's 5/10 ms gaps
+104 ms, 9.6 Hz at 57600 bps; back to back 34 ms, 29 Hz) and never exceeded; it
 converts the latest goal lengths and forces to counts and currents itself, once
 a cycle, so the 1 ms `step` does not. A reply is awaited for the exchange's wire
 time, the turnaround and a scheduling margin (`bus_timing.reply_timeout_s`:
 34 ms at 57600 bps); the thread runs at nice -10 where allowed. The F/T sensor
 streams on its own UART (333 Hz at 115200 bps), read without waiting by `read_wrench`.
+
+Start. `reset` returns only once every actuator and the sensor have reported
+after the reset pose was reached (within `first_data_timeout_s`, else a
+`DeviceError` naming what is silent), so the loop's safety checks never see
+the stale data of before the reset.
 
 Safety. Any driver error, a sensor silent for `sensor_timeout_s`, or
 `max_late_streak` consecutive periods each overrunning by more than
@@ -97,7 +103,7 @@ class HardwareDevice(HapticDevice):
         self.ids = [c.device_id for c in self.calibration]
         self.timing: CycleTiming = cycle_timing(
             config.bus_baud, config.sensor_baud,
-            CycleSpec(write_goal_current=True, turnaround_s=config.turnaround_s))
+            CycleSpec(write_goal_current=True, profile=config.profile))
         if config.bus_rate_hz is not None and not 0 < config.bus_rate_hz <= self.max_bus_rate_hz:
             raise InputError(f"bus rate {config.bus_rate_hz} Hz: must be in (0, "
                              f"{self.max_bus_rate_hz:.1f}] at {config.bus_baud} bps")
@@ -116,6 +122,7 @@ class HardwareDevice(HapticDevice):
         self._goal_force = np.full(6, config.min_force_n)
         self._measured: np.ndarray | None = None
         self._measured_counts: list[int] | None = None
+        self._reported: dict[int, float] = {}  # ID -> monotonic time of its last position
         self._bus_cycles = 0
         self._last_step = time.monotonic()
         self._ticks = 0
@@ -143,7 +150,7 @@ class HardwareDevice(HapticDevice):
     def _open(self, actuators_port: str, ft_port: str) -> None:
         cfg = self.config
         self.bus = MightyZapBus(actuators_port, cfg.bus_baud, timeout_s=self.bus_timeout_s,
-                                retries=cfg.bus_retries)
+                                retries=cfg.bus_retries, echo=cfg.echo, profile=cfg.profile)
         self.sensor = RftSensor(ft_port, cfg.sensor_baud)
         for device_id in self.ids:
             status = self.bus.ping(device_id)
@@ -241,12 +248,40 @@ class HardwareDevice(HapticDevice):
             counts = self._measured_counts
             ok = all(abs(c - g) <= tol for c, g in zip(counts, goals.values()))
             reached = reached + 1 if ok else 0
+        self._await_first_data(time.monotonic())
         with self._lock:
             self.legs.reset(self._measured, pose)
             self._ticks, self.missed_deadlines, self._late_streak = 0, 0, 0
             self._bus_cycles = 0
             self._last_step = time.monotonic()
         self._t0 = self._deadline = time.perf_counter()
+
+    def _await_first_data(self, since: float) -> None:
+        """Block until every actuator reported its position and the sensor sent a frame
+        after `since` [monotonic s]; a `DeviceError` naming the silent ones otherwise."""
+        timeout = self.config.first_data_timeout_s
+        deadline = time.monotonic() + timeout
+        self.sensor.poll()  # frames buffered before `since`: stale
+        frame = None
+        while True:
+            self._check()
+            try:
+                frame = frame or next(iter(self.sensor.poll()[-1:]), None)
+            except DriverError as exc:
+                raise self._failed(f"F/T sensor: {exc}") from None
+            with self._lock:
+                missing = [i for i in self.ids if self._reported.get(i, -1.0) < since]
+            if not missing and frame is not None:
+                break
+            if time.monotonic() > deadline:
+                silent = [f"MightyZap ID {', '.join(map(str, missing))} on {self.bus.port.path}"
+                          ] if missing else []
+                silent += [] if frame else [f"the F/T sensor on {self.sensor.port.path}"]
+                raise DeviceError(f"no data within {timeout:g} s after the reset from "
+                                  f"{' and '.join(silent)}: check its cable and power")
+            time.sleep(0.002)
+        self._last_frame_t, self._empty_polls = time.monotonic(), 0
+        self._wrench = WrenchReading(frame.wrench, tuple(frame.overload))
 
     def read_leg_lengths(self) -> np.ndarray:
         """The virtual legs' lengths [m] (corrected toward the measured ones every period)."""
@@ -352,7 +387,10 @@ class HardwareDevice(HapticDevice):
             self._late_streak = 0
 
     def _read_positions(self) -> None:
-        counts = self.bus.present_positions(self.ids)
+        counts = []
+        for device_id in self.ids:
+            counts.append(self.bus.present_position(device_id))
+            self._reported[device_id] = time.monotonic()
         lengths = np.array([c.length_m(n) for c, n in zip(self.calibration, counts)])
         with self._lock:
             self._measured_counts, self._measured = counts, lengths

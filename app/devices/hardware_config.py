@@ -8,14 +8,26 @@ from dataclasses import dataclass
 
 from app.device_file import DeviceDescription
 from app.devices.virtual_legs import VirtualLegConfig
+from app.errors import InputError
 from drivers import mightyzap_model as mz
-from drivers.bus_timing import DEFAULT_TURNAROUND_S, SCHEDULING_MARGIN_S
+from drivers.bus_timing import (
+    DEFAULT_READ_GAP_S,
+    DEFAULT_TURNAROUND_S,
+    DEFAULT_WRITE_GAP_S,
+    SCHEDULING_MARGIN_S,
+    BusProfile,
+)
 from drivers.calibration import LegCalibration
+from drivers.errors import DriverInputError
+from drivers.mightyzap import ECHO_MODES
 
 
 @dataclass(frozen=True)
 class HardwareConfig:
     bus_baud: int = 57600                    # actuator RS-485 [bps]
+    echo: str = "auto"                       # RS-485 adapter echo: auto (detect), on, off
+    write_gap_s: float = DEFAULT_WRITE_GAP_S  # bus quiet after a write-only packet [s]
+    read_gap_s: float = DEFAULT_READ_GAP_S   # bus quiet after a reply [s]
     sensor_baud: int = 115200                # F/T UART [bps]
     sensor_rate_hz: int = 333                # F/T output rate (333 is the most 115200 bps allows)
     sensor_filter_hz: int | None = 100       # sensor low-pass cutoff [Hz], None = off
@@ -35,7 +47,21 @@ class HardwareConfig:
     sensor_timeout_s: float = 0.1            # no F/T frame for this long -> fault [s]
     reset_timeout_s: float = 5.0             # to reach the reset pose [s]
     reset_tolerance_counts: int = 1          # reached = within this many counts
+    first_data_timeout_s: float = 2.0        # after reset: every actuator and the sensor [s]
     legs: VirtualLegConfig = VirtualLegConfig()
+
+    def __post_init__(self) -> None:
+        if self.echo not in ECHO_MODES:
+            raise InputError(f"echo {self.echo!r}: expected one of {', '.join(ECHO_MODES)}")
+        try:
+            self.profile  # noqa: B018 - validates the gaps once, here
+        except DriverInputError as exc:
+            raise InputError(str(exc)) from None
+
+    @property
+    def profile(self) -> BusProfile:
+        """The bus timing profile: gaps and turnaround."""
+        return BusProfile(self.write_gap_s, self.read_gap_s, self.turnaround_s)
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,16 @@ def _emulated_hardware(desc):
     return EmulatedHardwareDevice(desc, seed=3)
 
 
-BACKENDS = {"mujoco": _simulated, "ideal-mock": _ideal, "emulated-hardware": _emulated_hardware}
+def _emulated_hardware_echo(desc):
+    """The same behind an echoing RS-485 adapter, the driver reading back each request."""
+    from app.devices.emulated import EmulatedHardwareDevice
+    from app.devices.hardware_config import HardwareConfig
+
+    return EmulatedHardwareDevice(desc, seed=3, config=HardwareConfig(echo="on"))
+
+
+BACKENDS = {"mujoco": _simulated, "ideal-mock": _ideal, "emulated-hardware": _emulated_hardware,
+            "emulated-hardware-echo": _emulated_hardware_echo}
 
 
 @pytest.fixture(params=sorted(BACKENDS))

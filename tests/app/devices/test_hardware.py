@@ -16,7 +16,7 @@ from app.haptics.safety import OFF, RUNNING
 from app.haptics.stack import HapticConfig, build_loop
 from drivers import ir_protocol as ir
 from drivers import mightyzap_model as mz
-from drivers.bus_timing import CycleSpec, cycle_timing
+from drivers.bus_timing import BACK_TO_BACK, CycleSpec, cycle_timing
 from drivers.emulators.hardware import EmulatedHardware
 
 
@@ -141,9 +141,10 @@ def test_commanded_forces_go_out_as_goal_positions_and_goal_currents(device, des
 
 
 # -- rates --------------------------------------------------------------------------------
+@pytest.mark.realtime
 def test_bus_rate_is_computed_from_baud_and_packets_and_enforced(device):
     expected = cycle_timing(57600, 115200, CycleSpec(write_goal_current=True)).max_rate_hz
-    assert device.bus_rate_hz == pytest.approx(expected) == pytest.approx(29.3, abs=0.1)
+    assert device.bus_rate_hz == pytest.approx(expected) == pytest.approx(9.6, abs=0.1)
     device.reset()
     packets0, t0 = device.hardware.bus_commands(), time.perf_counter()
     _steps(device, 600, device.legs.gravity_n)
@@ -158,10 +159,22 @@ def test_bus_rate_is_computed_from_baud_and_packets_and_enforced(device):
         HardwareDevice(device.desc, "unused", "unused", HardwareConfig(bus_rate_hz=40.0))
 
 
-def test_a_faster_bus_allows_a_faster_cycle():
-    slow = cycle_timing(57600, 115200, CycleSpec(write_goal_current=True)).max_rate_hz
-    fast = cycle_timing(115200, 115200, CycleSpec(write_goal_current=True)).max_rate_hz
+def test_a_faster_bus_or_shorter_gaps_allow_a_faster_cycle(desc):
+    spec = CycleSpec(write_goal_current=True, profile=BACK_TO_BACK)
+    slow = cycle_timing(57600, 115200, spec).max_rate_hz
+    fast = cycle_timing(115200, 115200, spec).max_rate_hz
+    assert slow == pytest.approx(29.3, abs=0.1)
     assert fast == pytest.approx(49.8, abs=0.1) and fast > 1.5 * slow
+    # The computed rate follows the profile (no port is opened: the rate check comes first).
+    with pytest.raises(InputError, match=r"bus rate 20.0 Hz.*\(0, 9.6\]"):
+        HardwareDevice(desc, "unused", "unused", HardwareConfig(bus_rate_hz=20.0))
+    with pytest.raises(InputError, match=r"bus rate 40.0 Hz.*\(0, 29.3\]"):
+        HardwareDevice(desc, "unused", "unused",
+                       HardwareConfig(bus_rate_hz=40.0, write_gap_s=0.0, read_gap_s=0.0))
+    with pytest.raises(InputError, match="echo 'maybe'"):
+        HardwareConfig(echo="maybe")
+    with pytest.raises(InputError, match="read_gap -1 ms"):
+        HardwareConfig(read_gap_s=-0.001)
 
 
 def test_a_missed_deadline_streak_faults_then_forces_off(device):

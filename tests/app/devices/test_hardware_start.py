@@ -1,0 +1,79 @@
+"""The hardware backend's start on real-bus conditions: an echoing adapter detected at
+open, and a reset that returns only once every actuator and the sensor have reported
+(a silent one is named). In-process emulators on a servo plant: no MuJoCo, no wall-clock
+assertions."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from app.devices.hardware import HardwareConfig, HardwareDevice
+from app.errors import DeviceError
+from drivers.emulators.hardware import EmulatedHardware
+from drivers.emulators.plant import ServoPlant
+
+FAST = dict(write_gap_s=0.0, read_gap_s=0.0)  # a lenient emulator needs no gaps
+
+
+@pytest.fixture(params=[False, True], ids=["plain", "echo"])
+def hw(request, desc):
+    act = desc.actuator
+    plant = ServoPlant(6, act.min_length, act.max_length, tau_s=0.005)
+    with EmulatedHardware(plant, echo=request.param, clock_period_s=0.002) as hw:
+        yield hw
+
+
+def open_device(desc, hw, **config):
+    return HardwareDevice(desc, hw.actuator_port, hw.sensor_port,
+                          HardwareConfig(**{**FAST, **config}))
+
+
+def test_auto_echo_detects_the_adapter_and_the_device_runs(desc, hw):
+    device = open_device(desc, hw)
+    try:
+        assert device.bus.echo_on is hw.bus.echo
+        device.reset()
+        for _ in range(20):
+            device.read_leg_lengths()
+            device.read_wrench()
+            device.command_leg_forces(device.legs.gravity_n)
+            device.step()
+        assert device.fault is None
+    finally:
+        device.close()
+
+
+def test_reset_returns_with_fresh_data_from_every_actuator_and_the_sensor(desc, hw):
+    device = open_device(desc, hw)
+    try:
+        before = time.monotonic()
+        device.reset()
+        # Every ID reported after the reset began (the open's reads are older).
+        assert sorted(device._reported) == device.ids
+        assert min(device._reported.values()) > before
+        reading = device.read_wrench()      # fresh: no stale-frame timeout at t = 0
+        assert reading.wrench_sensor.shape == (6,) and device.fault is None
+    finally:
+        device.close()
+
+
+def test_a_silent_sensor_at_reset_is_named(desc, hw):
+    device = open_device(desc, hw, first_data_timeout_s=0.3)
+    try:
+        hw.sensor.faults.drop_next(100000)  # the sensor stops talking
+        with pytest.raises(DeviceError, match=r"no data within 0.3 s .*F/T sensor on /dev/"):
+            device.reset()
+    finally:
+        device.close()
+
+
+def test_a_silent_actuator_at_reset_is_named(desc, hw):
+    device = open_device(desc, hw, bus_retries=0)
+    try:
+        hw.bus.faults.drop_next(100000, device_id=4)
+        with pytest.raises(DeviceError, match=r"MightyZap ID 4 .*no reply"):
+            device.reset()
+    finally:
+        device.close()
