@@ -23,6 +23,7 @@ COMMAND_MODULES = [
     "app.teleop.world_cli",
     "app.ui.cli",
     "app.session.cli",
+    "app.research.cli",
 ]
 
 INPUT_ERRORS = (InputError, SimInputError, DriverInputError)
