@@ -16,9 +16,13 @@ were chosen to match the linear part of the thesis's controller near e = 0, so
 the comparison isolates what the sliding mode and the observer add:
 computed-torque Kp = k2 (2000, 400) and Kd = k2 lambda2 + (q/p)/lambda2 (85 -> 90,
 53); super-twisting on sigma = e_dot + c e with c = 1/lambda2 = 50 (the thesis
-surface's slope), k1 = 1.5 sqrt(L), k2 = 1.1 L (the usual rule for a disturbance
-rate |d/dt x3| <= L) with L = 400 m/s^3, the x3 rate the faults and the legs'
-weight give on eq. 38 (measured from a Proposed FTC run).
+surface's slope), k2 = 1.1 L and k1 = 1.5 sqrt(L) (the usual rule for a
+disturbance rate |d/dt x3| <= L) with L = 1500 rad/s^3, the 99th percentile of the
+true x3's rate on roll and pitch after the `simulation` faults (Proposed FTC on
+the bare plant); k1 raised from the rule's 58 to 70 because with the 5 ms
+velocity filter the rule's value sits at the stability edge (k1 = 40 diverges).
+The baselines keep these gains in the experiment presets (only their velocity
+filter follows mu there).
 
 One `Gains` value holds every controller's parameters; each controller reads the
 ones it uses. The tables print "q/p = 21/19"; since eq. 25 needs 1 < p/q < 2 we
@@ -81,8 +85,8 @@ class Gains:
     ct_kp: float = 2000.0   # computed-torque stiffness [1/s^2]
     ct_kd: float = 90.0     # computed-torque damping [1/s]
     sta_c: float = 50.0     # super-twisting surface sigma = e_dot + c e [1/s]
-    sta_k1: float = 30.0    # super-twisting k1 |sigma|^(1/2) sgn(sigma) [(units/s^2)/sqrt(units/s)]
-    sta_k2: float = 440.0   # super-twisting integral of k2 sgn(sigma) [units/s^3]
+    sta_k1: float = 70.0    # super-twisting k1 |sigma|^(1/2) sgn(sigma) [(units/s^2)/sqrt(units/s)]
+    sta_k2: float = 1650.0  # super-twisting integral of k2 sgn(sigma) [units/s^3]
 
     def __post_init__(self) -> None:
         problems = self.problems()

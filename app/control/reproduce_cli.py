@@ -1,4 +1,4 @@
-"""`haptic-teleop reproduce NAME --out DIR`: the thesis's Figure 5 and Tables 2 and 4."""
+"""`haptic-teleop reproduce NAME --out DIR`: the thesis's Figure 5 and Tables 2, 4, 6, 8, 9."""
 
 from __future__ import annotations
 
@@ -12,16 +12,24 @@ def register(sub) -> None:
     from app.control.reproduce import NAMES
 
     p = sub.add_parser("reproduce", help="reproduce the thesis's Figure 5 (fig5), Tables 2 "
-                       "and 4 (table2, table4) or Table 9 (table9) on the simulated device")
+                       "and 4 (table2, table4), the experiment's Tables 6 and 8 in simulation "
+                       "(table6, table8) or Table 9 (table9) on the simulated device")
     p.add_argument("name", choices=(*NAMES, "table9"), help="what to reproduce")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--start", choices=("rest", "on-trajectory"), default="rest",
                    help="tables: start at rest at home (default, as the real device) or at "
                    "rest on the trajectory's first pose")
+    p.add_argument("--plant", choices=("bare", "haptic"), default=None,
+                   help="simulated plant: the thesis's bare platform (bare, default of the "
+                   "tables 2-8) or ours with the F/T sensor and handle (haptic, default of "
+                   "table9)")
     p.add_argument("--nominal", choices=("rigid-top", "platform", "identified"), default=None,
-                   help="nominal model: the platform with sensor and handle (rigid-top, "
-                   "default of table2/4), the thesis's platform alone, or the whole mechanism "
-                   "linearized at home (identified, default of table9)")
+                   help="nominal model: the thesis's platform alone (platform, default on the "
+                   "bare plant), the platform with sensor and handle (rigid-top, default of "
+                   "tables on the haptic plant), or the whole mechanism linearized at home "
+                   "(identified, default of table9)")
+    p.add_argument("--skip-sensitivity", action="store_true",
+                   help="table2/4: do not rerun Proposed FTC to explain axes above the thesis")
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="tables: simulated time [s] (default 20; table9: 30)")
     p.set_defaults(func=_run)
@@ -42,17 +50,21 @@ def _run(args) -> int:
         from app.haptics import table9
 
         duration = _duration(args, table9.Table9Settings.duration, table9.FAULT_START)
-        print(f"table9: NFTSMC, FTC-NFTSMC1, Proposed FTC; simulation and experiment gains; "
-              f"{duration:g} s each", flush=True)
+        print(f"table9: NFTSMC, FTC-NFTSMC1, Proposed FTC and the baselines; "
+              f"{', '.join(table9.GAIN_SETS)} gains; {duration:g} s each", flush=True)
         settings = table9.Table9Settings(duration=duration,
-                                         nominal=args.nominal or table9.Table9Settings.nominal)
+                                         nominal=args.nominal or table9.Table9Settings.nominal,
+                                         plant=args.plant or table9.Table9Settings.plant)
         table9.reproduce_table9(out, settings, progress=reproduce.progress_printer(sys.stderr))
         return 0
     duration = _duration(args, reproduce.TableSettings.duration, reproduce.FAULT_START)
     settings = reproduce.TableSettings(duration=duration, start=args.start,
-                                       nominal=args.nominal or reproduce.TableSettings.nominal)
-    print(f"{args.name}: {', '.join(reproduce.TABLES[args.name])}, {duration:g} s each",
-          flush=True)
+                                       plant=args.plant or reproduce.TableSettings.plant,
+                                       nominal=args.nominal,
+                                       sensitivity=not args.skip_sensitivity)
+    spec = reproduce.TABLES[args.name]
+    print(f"{args.name}: {', '.join(spec.controllers)} on the {settings.plant} plant with the "
+          f"{' and '.join(spec.gains)} gains, {duration:g} s each", flush=True)
     reproduce.reproduce_table(args.name, out, settings,
                               progress=reproduce.progress_printer(sys.stderr))
     return 0
