@@ -5,7 +5,13 @@ is drawn at `WORLD_SCALE` with its x axis along the scene's x axis, so a push
 of the handle forward (+x) drives the robot (starting at yaw 0) to the right
 on screen in both views. `SceneView.update(snapshot)` writes only what
 changed, in one `server.atomic()` block; it is used live by the UI and by the
-headless recorder (`app.session.recording`).
+headless recorder (`app.session.viser_recording`).
+
+The parts are the GLB meshes of `web_assets/` (made by `web_assets/make_meshes.py`
+from the device description; frames in `app.device_parts`): each leg is a
+housing at its universal joint and a rod at its spherical joint, both along the
+leg, so the rod slides in and out of the housing as the leg length changes.
+A coloured bead on each housing shows the leg's force (blue none, red at the limit).
 """
 
 from __future__ import annotations
@@ -16,16 +22,31 @@ import numpy as np
 import viser
 import viser.transforms as vtf
 
+from app.device_parts import (
+    BASE_THICKNESS_M,
+    HANDLE_LENGTH_M,
+    LASER_HEIGHT_M,
+    PLATE_MARGIN_M,
+    PLATFORM_THICKNESS_M,
+    DeviceParts,
+    plate_outline,
+)
 from app.kinematics import StewartGeometry, rotation
+from app.ui.assets import mesh_bytes, mesh_device_name
 from sim.world import Box, Cylinder, Wall, WorldSpec
 
 WORLD_SCALE = 0.1                  # scene metres per world metre
 WORLD_GAP_M = 0.25                 # from the device's base centre to the world's left edge
 OBSTACLE_HEIGHT_M = 0.3            # drawn height of obstacles (world metres)
-ROBOT_RADIUS_M = 0.105
 FORCE_SCALE_M_PER_N = 0.01         # arrow length per newton
 MIN_ARROW_N = 0.05                 # hide smaller forces (a zero arrow still shows its head)
-SENSOR_RADIUS_M, HANDLE_RADIUS_M, HANDLE_LENGTH_M = 0.04, 0.012, 0.07
+FORCE_BEAD_M = 0.02                # force bead: this far down the housing from its far end
+DEVICE_HEIGHT_M = 0.40             # base to above the handle, for framing
+VIEWER_FOV_RAD = 1.3089969389957472  # viser's default vertical field of view (75 deg)
+VIEWER_ASPECT = 1.6                # 1280 x 800, a common laptop browser window
+OVERVIEW_DIR = (0.25, 1.0, -0.75)  # from the front left, above
+PANEL_OFFSET = 0.25                # keep the framed scene clear of the panel on the right
+DRIVER_BACK_UP_AHEAD_M = (1.2, 1.0, 1.5)   # driver camera behind, above, look ahead [world m]
 
 LEG_COLD = np.array([70, 130, 220], float)
 LEG_HOT = np.array([230, 40, 40], float)
@@ -43,16 +64,55 @@ def world_origin(spec: WorldSpec) -> np.ndarray:
     return np.array([WORLD_GAP_M, -0.5 * spec.size[1] * WORLD_SCALE, 0.0])
 
 
-def camera_presets(spec: WorldSpec) -> dict[str, tuple[tuple, tuple]]:
+def scene_bounds(spec: WorldSpec, desc=None) -> tuple[np.ndarray, np.ndarray]:
+    """Scene box (lo, hi) [m] around the device and the world together."""
+    reach = 0.15 if desc is None else float(np.max(np.abs(
+        plate_outline(desc.base_joints, PLATE_MARGIN_M))))
+    o = world_origin(spec)
+    hi_world = o + np.array([*spec.size, OBSTACLE_HEIGHT_M]) * WORLD_SCALE
+    lo = np.minimum([-reach, -reach, 0.0], o)
+    hi = np.maximum([reach, reach, DEVICE_HEIGHT_M], hi_world)
+    return lo, hi
+
+
+def fit_camera(lo, hi, view_dir, fov: float = VIEWER_FOV_RAD, aspect: float = VIEWER_ASPECT,
+               fill: float = 0.95, offset_x: float = 0.0) -> tuple[tuple, tuple]:
+    """(position, look-at) looking along `view_dir` so the box (lo, hi) fills `fill` of the
+    view's height or width; `offset_x` shifts it across the view [fraction of the
+    half-width, + = left] (to keep it clear of the control panel on the right)."""
+    f = np.asarray(view_dir, float) / np.linalg.norm(view_dir)
+    r = np.cross(f, (0.0, 0.0, 1.0))
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    ty = math.tan(fov / 2) * fill
+    tx = ty * aspect
+    centre = (np.asarray(lo) + np.asarray(hi)) / 2
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])]) - centre
+    d = max(max(abs(c @ r) / tx - c @ f, abs(c @ u) / ty - c @ f) for c in corners)
+    look = centre + offset_x * tx * d * r    # the box appears left of the view's centre
+    return tuple(look - d * f), tuple(look)
+
+
+def camera_presets(spec: WorldSpec, desc=None) -> dict[str, tuple[tuple, tuple]]:
     """name -> (camera position, look-at) in the scene frame [m]."""
-    c = world_origin(spec) + 0.5 * WORLD_SCALE * np.array([*spec.size, 0.0])
-    span = WORLD_SCALE * max(spec.size)
-    mid = 0.5 * c
+    lo, hi = scene_bounds(spec, desc)
+    w_lo = world_origin(spec)
+    w_hi = w_lo + WORLD_SCALE * np.array([*spec.size, OBSTACLE_HEIGHT_M])
     return {
-        "Overview": (tuple(mid + (0.0, -0.9 - span, 0.7 + 0.5 * span)), tuple(mid)),
+        "Overview": fit_camera(lo, hi, OVERVIEW_DIR, offset_x=PANEL_OFFSET),
         "Device": ((0.45, -0.45, 0.5), (0.0, 0.0, 0.22)),
-        "World": (tuple(c + (0.0, -0.05 * span, 1.4 * span)), tuple(c)),
+        "World": fit_camera(w_lo, w_hi, (0.0, 0.05, -1.0), offset_x=PANEL_OFFSET),
     }
+
+
+def driver_camera(spec: WorldSpec, robot_pose) -> tuple[tuple, tuple]:
+    """Behind and above the robot, looking ahead along its heading (the lidar's range)."""
+    x, y, yaw = robot_pose
+    p = world_origin(spec) + WORLD_SCALE * np.array([x, y, 0.0])
+    h = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    back, up, ahead = (WORLD_SCALE * v for v in DRIVER_BACK_UP_AHEAD_M)
+    return tuple(p - back * h + (0.0, 0.0, up)), tuple(p + ahead * h)
 
 
 def _yaw_wxyz(yaw: float) -> np.ndarray:
@@ -74,24 +134,39 @@ class SceneView:
 
     # -- the device -------------------------------------------------------------------
     def _add_device(self, sc) -> None:
-        a, b = self.geometry.base_joints, self.geometry.platform_joints
+        a = self.geometry.base_joints
+        self.parts = DeviceParts.of(self.desc)
         sc.add_grid("/device/grid", width=0.4, height=0.4, cell_size=0.05, section_size=0.2,
-                    position=(0.0, 0.0, -0.001))
-        sc.add_mesh_simple("/device/base", *_plate(a, 0.012), color=(90, 90, 100),
-                           position=(0.0, 0.0, -0.012))
+                    position=(0.0, 0.0, -BASE_THICKNESS_M - 0.001))
+        own = mesh_device_name() == self.desc.name   # meshes made for this description
+        if own:
+            sc.add_glb("/device/base", mesh_bytes("base_plate"))
+        else:   # another device: plates from its own joints (the leg meshes still fit)
+            sc.add_mesh_simple("/device/base", *_plate(self.parts.base_outline,
+                                                       BASE_THICKNESS_M),
+                               color=(95, 95, 105), position=(0.0, 0.0, -BASE_THICKNESS_M))
         home = self.geometry.home
         self.platform = sc.add_frame("/device/platform", show_axes=False, position=home[:3])
-        sc.add_mesh_simple("/device/platform/plate", *_plate(b, 0.008), color=(150, 150, 160))
-        sensor_h = self.desc.sensor.height
-        sc.add_cylinder("/device/platform/sensor", radius=SENSOR_RADIUS_M, height=sensor_h,
-                        color=(60, 60, 60), position=(0.0, 0.0, 0.008 + sensor_h / 2))
-        self.handle_base_z = 0.008 + sensor_h
-        sc.add_cylinder("/device/platform/handle", radius=HANDLE_RADIUS_M,
-                        height=HANDLE_LENGTH_M, color=(20, 20, 20),
-                        position=(0.0, 0.0, self.handle_base_z + HANDLE_LENGTH_M / 2))
-        self.legs = sc.add_line_segments("/device/legs", points=self._leg_points(home),
-                                         colors=np.tile(LEG_COLD.astype(np.uint8), (6, 2, 1)),
-                                         thickness=0.012, thickness_units="world")
+        if own:
+            sc.add_glb("/device/platform/plate", mesh_bytes("platform"))
+        else:
+            sc.add_mesh_simple("/device/platform/plate",
+                               *_plate(self.parts.platform_outline, PLATFORM_THICKNESS_M),
+                               color=(160, 160, 170))
+        sc.add_glb("/device/platform/sensor", mesh_bytes("sensor"),
+                   position=(0.0, 0.0, PLATFORM_THICKNESS_M))
+        self.handle_base_z = self.desc.sensor.height     # the sensing site
+        sc.add_glb("/device/platform/handle", mesh_bytes("handle"),
+                   position=(0.0, 0.0, self.handle_base_z))
+        housing, rod = self._leg_poses(home)
+        self.housings = sc.add_batched_glb("/device/housings", mesh_bytes("housing"),
+                                           batched_wxyzs=housing[1], batched_positions=housing[0])
+        self.rods = sc.add_batched_glb("/device/rods", mesh_bytes("rod"),
+                                       batched_wxyzs=rod[1], batched_positions=rod[0])
+        self.force_beads = sc.add_point_cloud(
+            "/device/leg_force", points=self._bead_points(home),
+            colors=np.tile(LEG_COLD.astype(np.uint8), (6, 1)), point_size=0.014,
+            point_shape="circle")
         self.fault_marks = sc.add_point_cloud("/device/faulty", points=np.zeros((1, 3)),
                                               colors=FAULT_COLOUR, point_size=0.03,
                                               point_shape="circle", visible=False)
@@ -107,8 +182,21 @@ class SceneView:
                                             head_radius=0.01, head_length=0.02, visible=False)
 
     def _leg_points(self, pose: np.ndarray) -> np.ndarray:
+        """(6, 2, 3): each leg's universal joint a_i and spherical joint b_i [m]."""
         b = np.asarray(pose[:3]) + self.geometry.platform_joints @ rotation(pose[3:6]).T
-        return np.stack([self.geometry.base_joints, b], axis=1).astype(np.float32)
+        return np.stack([self.geometry.base_joints, b], axis=1)
+
+    def _leg_poses(self, pose: np.ndarray):
+        """((housing positions, wxyzs), (rod positions, wxyzs)) for platform `pose`."""
+        legs = self._leg_points(pose)
+        q = _z_to(legs[:, 1] - legs[:, 0])
+        return (legs[:, 0], q), (legs[:, 1], q)
+
+    def _bead_points(self, pose: np.ndarray) -> np.ndarray:
+        legs = self._leg_points(pose)
+        u = legs[:, 1] - legs[:, 0]
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        return (legs[:, 0] + (self.parts.housing_length - FORCE_BEAD_M) * u).astype(np.float32)
 
     def handle_top(self, pose: np.ndarray) -> np.ndarray:
         """Scene position of the handle's tip for platform `pose` [m]."""
@@ -165,11 +253,7 @@ class SceneView:
         self.robot = sc.add_frame("/world/robot", show_axes=False, position=(x * s, y * s, 0.0),
                                   wxyz=_yaw_wxyz(yaw))
         add(self.robot)
-        r = ROBOT_RADIUS_M * s
-        add(sc.add_cylinder("/world/robot/body", radius=r, height=0.012, color=(40, 40, 40),
-                            position=(0.0, 0.0, 0.006)))
-        add(sc.add_box("/world/robot/heading", dimensions=(r, 0.3 * r, 0.004),
-                       color=(250, 250, 250), position=(0.5 * r, 0.0, 0.0135)))
+        add(sc.add_glb("/world/robot/body", mesh_bytes("robot"), scale=s))
         self.lidar = sc.add_point_cloud("/world/lidar", points=np.zeros((1, 3), np.float32),
                                         colors=(230, 30, 30), point_size=0.004, visible=False)
         self.path = sc.add_line_segments("/world/path", np.zeros((1, 2, 3), np.float32),
@@ -190,17 +274,19 @@ class SceneView:
         pose = np.asarray(snap.pose, float)
         self.platform.position = pose[:3]
         self.platform.wxyz = vtf.SO3.from_matrix(rotation(pose[3:6])).wxyz
-        legs = self._leg_points(pose)
-        self.legs.points = legs
-        colours = leg_colours(snap.tau_applied, snap.leg_limit)
+        (hp, hq), (rp, rq) = self._leg_poses(pose)
+        self.housings.batched_positions, self.housings.batched_wxyzs = hp, hq
+        self.rods.batched_positions, self.rods.batched_wxyzs = rp, rq
+        self.force_beads.points = self._bead_points(pose)
+        self.force_beads.colors = leg_colours(snap.tau_applied, snap.leg_limit)
         faulty = tuple(bool(f) for f in snap.faulty)
-        self.legs.colors = np.repeat(colours[:, None, :], 2, axis=1)
+        legs = self._leg_points(pose)
         if faulty != self._last.get("faulty"):
             self._last["faulty"] = faulty
             for i, label in enumerate(self.leg_labels):
                 label.text = f"{i + 1} FAULT" if faulty[i] else f"{i + 1}"
         if any(faulty):
-            self.fault_marks.points = legs[list(faulty)].mean(axis=1)
+            self.fault_marks.points = legs[list(faulty)].mean(axis=1).astype(np.float32)
         self.fault_marks.visible = any(faulty)
         top = self.handle_top(pose)
         _arrow(self.hand_arrow, top, np.asarray(snap.wrench_hand[:3], float))
@@ -215,21 +301,35 @@ class SceneView:
         key = snap.scan_pose
         if snap.scan_ranges is not None and key != self._last.get("scan"):
             self._last["scan"] = key
-            r = np.asarray(snap.scan_ranges, float)
-            ok = np.isfinite(r)
-            sx, sy, syaw = snap.scan_pose
-            ang = syaw + snap.scan_angle_min + snap.scan_angle_increment * np.arange(len(r))
-            pts = np.stack([sx + r * np.cos(ang), sy + r * np.sin(ang),
-                            np.full(len(r), 0.1)], axis=1)[ok] * s
-            self.lidar.visible = bool(ok.any())
-            if ok.any():
-                self.lidar.points = pts.astype(np.float32)
+            xy = scan_points(snap)
+            self.lidar.visible = len(xy) > 0
+            if len(xy):
+                self.lidar.points = (np.column_stack([xy, np.full(len(xy), LASER_HEIGHT_M)])
+                                     * s).astype(np.float32)
         n = len(snap.path)
         if n != self._last.get("path"):
             self._last["path"] = n
             self.path.visible = n >= 2
             if n >= 2:
                 self.path.points = _segments(np.asarray(snap.path) * s, 0.001)
+
+
+def scan_points(snap) -> np.ndarray:
+    """(n, 2) world positions [m] of the snapshot's lidar returns (no-return beams left out)."""
+    if snap.scan_ranges is None or snap.scan_pose is None:
+        return np.zeros((0, 2))
+    r = np.asarray(snap.scan_ranges, float)
+    ok = np.isfinite(r)
+    sx, sy, syaw = snap.scan_pose
+    ang = syaw + snap.scan_angle_min + snap.scan_angle_increment * np.flatnonzero(ok)
+    return np.column_stack([sx + r[ok] * np.cos(ang), sy + r[ok] * np.sin(ang)])
+
+
+def _z_to(u: np.ndarray) -> np.ndarray:
+    """(n, 4) wxyz quaternions turning +z onto the directions `u` (n, 3)."""
+    u = u / np.linalg.norm(u, axis=1, keepdims=True)
+    q = np.column_stack([1.0 + u[:, 2], -u[:, 1], u[:, 0], np.zeros(len(u))])
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
 def _arrow(handle, start: np.ndarray, force: np.ndarray) -> None:
@@ -246,7 +346,7 @@ def _segments(xy: np.ndarray, z: float) -> np.ndarray:
 
 
 def _plate(joints: np.ndarray, thickness: float) -> tuple[np.ndarray, np.ndarray]:
-    """A prism over the convex hull of the joints (sorted by angle), `thickness` [m] thick."""
+    """A prism over a convex outline (n, 2+) [m], sorted by angle, `thickness` [m] thick."""
     xy = joints[np.argsort(np.arctan2(joints[:, 1], joints[:, 0])), :2]
     n = len(xy)
     v = np.vstack([np.column_stack([xy, np.zeros(n)]), np.column_stack([xy, np.full(n, thickness)]),
