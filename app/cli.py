@@ -11,7 +11,7 @@ import argparse
 import importlib
 import sys
 
-from app.errors import InputError
+from app.errors import InputError, Interrupted
 from drivers.errors import DriverInputError
 from sim.errors import SimInputError
 
@@ -70,6 +70,9 @@ def main(argv: list[str] | None = None) -> int:
     except INPUT_ERRORS as exc:
         print(f"haptic-teleop: error: {exc}", file=sys.stderr)
         return 2
+    except Interrupted as exc:  # the command kept what it had recorded
+        print(f"haptic-teleop: {exc}", file=sys.stderr)
+        return exc.exit_code
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:  # output piped into `head` and the like: not an error

@@ -19,22 +19,47 @@ from typing import Any
 from app.errors import InputError
 
 _MISSING = object()
+MAX_SEED = 2**32 - 1  # every seed a user gives (numpy's 32-bit seed range)
 
 
 def load_toml(path: str | Path) -> Table:
     """Parse a TOML file into a `Table`; a missing file or bad syntax is an `InputError`."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{path}: file not found") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read file ({exc.strerror})") from None
+    text = read_text(path)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{path}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise InputError(f"{path}: not valid TOML (nested too deeply)") from None
     return Table(data, source=str(path))
+
+
+def read_text(path: str | Path) -> str:
+    """A user's text file as UTF-8; missing, unreadable or not UTF-8 is an `InputError`."""
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{path}: file not found") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at "
+                         f"offset {exc.start}); save the file as UTF-8") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read file ({exc.strerror})") from None
+
+
+def describe_range(min: float | None = None, max: float | None = None, positive: bool = False,
+                   unit: str = "") -> str:
+    """The allowed range in words for a message: "in (0, 100] kg", ">= 0 s", "<= 5"."""
+    u = f" {unit}" if unit else ""
+    if (positive or min is not None) and max is not None:
+        return f"in {'(0' if positive else f'[{min:g}'}, {max:g}]{u}"
+    if positive:
+        return f"> 0{u}"
+    if min is not None:
+        return f">= {min:g}{u}"
+    return f"<= {max:g}{u}" if max is not None else "finite"
 
 
 def _type_name(value: Any) -> str:
@@ -75,35 +100,39 @@ class Table:
         return self.data[key]
 
     def number(self, key: str, default: Any = _MISSING, *, min: float | None = None,
-               max: float | None = None, positive: bool = False) -> float:
+               max: float | None = None, positive: bool = False, unit: str = "") -> float:
         value = self.raw(key, default)
         if value is default and default is not _MISSING:
             return value
-        return self.check_number(key, value, min=min, max=max, positive=positive)
+        return self.check_number(key, value, min=min, max=max, positive=positive, unit=unit)
 
     def check_number(self, key: str, value: Any, *, min: float | None = None,
-                     max: float | None = None, positive: bool = False) -> float:
+                     max: float | None = None, positive: bool = False, unit: str = "") -> float:
+        """`value` as a float within the physical range given; the message states the range."""
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.error(key, f"expected a number, got {_type_name(value)} {value!r}")
-        value = float(value)
-        if not math.isfinite(value):
-            raise self.error(key, f"expected a finite number, got {value}")
-        if positive and value <= 0:
-            raise self.error(key, f"must be > 0, got {value:g}")
-        if min is not None and value < min:
-            raise self.error(key, f"must be >= {min:g}, got {value:g}")
-        if max is not None and value > max:
-            raise self.error(key, f"must be <= {max:g}, got {value:g}")
-        return value
+        try:
+            number = float(value)
+        except OverflowError:
+            number = math.inf if value > 0 else -math.inf
+        allowed = describe_range(min, max, positive, unit)
+        if not math.isfinite(number):
+            raise self.error(key, f"expected a finite number {allowed}, got {number}")
+        if ((positive and number <= 0) or (min is not None and number < min)
+                or (max is not None and number > max)):
+            raise self.error(key, f"must be {allowed}, got {number:g}")
+        return number
 
-    def integer(self, key: str, default: Any = _MISSING, *, min: int | None = None) -> int:
+    def integer(self, key: str, default: Any = _MISSING, *, min: int | None = None,
+                max: int | None = None) -> int:
         value = self.raw(key, default)
         if value is default and default is not _MISSING:
             return value
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.error(key, f"expected an integer, got {_type_name(value)} {value!r}")
-        if min is not None and value < min:
-            raise self.error(key, f"must be >= {min}, got {value}")
+        if (min is not None and value < min) or (max is not None and value > max):
+            shown = f"{value}" if abs(value) < 10**15 else f"{float(value):.3g}"
+            raise self.error(key, f"must be an integer {describe_range(min, max)}, got {shown}")
         return value
 
     def string(self, key: str, default: Any = _MISSING, *, choices: tuple[str, ...] = ()) -> str:
@@ -122,8 +151,10 @@ class Table:
             raise self.error(key, f"expected true or false, got {_type_name(value)} {value!r}")
         return value
 
-    def vector(self, key: str, n: int | None = None, default: Any = _MISSING) -> tuple[float, ...]:
-        """A list of numbers, of length `n` when given."""
+    def vector(self, key: str, n: int | None = None, default: Any = _MISSING, *,
+               min: float | None = None, max: float | None = None, unit: str = ""
+               ) -> tuple[float, ...]:
+        """A list of numbers, of length `n` when given, each within [min, max]."""
         value = self.raw(key, default)
         if value is default and default is not _MISSING:
             return value
@@ -131,9 +162,11 @@ class Table:
             raise self.error(key, f"expected a list of numbers, got {_type_name(value)} {value!r}")
         if n is not None and len(value) != n:
             raise self.error(key, f"expected {n} numbers, got {len(value)}")
-        return tuple(self.check_number(f"{key}[{i}]", v) for i, v in enumerate(value))
+        return tuple(self.check_number(f"{key}[{i}]", v, min=min, max=max, unit=unit)
+                     for i, v in enumerate(value))
 
-    def matrix(self, key: str, rows: int, cols: int) -> tuple[tuple[float, ...], ...]:
+    def matrix(self, key: str, rows: int, cols: int, *, min: float | None = None,
+               max: float | None = None, unit: str = "") -> tuple[tuple[float, ...], ...]:
         value = self.raw(key)
         if not isinstance(value, list) or len(value) != rows:
             got = len(value) if isinstance(value, list) else _type_name(value)
@@ -142,7 +175,8 @@ class Table:
         for i, row in enumerate(value):
             if not isinstance(row, list) or len(row) != cols:
                 raise self.error(f"{key}[{i}]", f"expected {cols} numbers, got {row!r}")
-            out.append(tuple(self.check_number(f"{key}[{i}][{j}]", v) for j, v in enumerate(row)))
+            out.append(tuple(self.check_number(f"{key}[{i}][{j}]", v, min=min, max=max, unit=unit)
+                             for j, v in enumerate(row)))
         return tuple(out)
 
     def table(self, key: str, default: Any = _MISSING) -> Table:

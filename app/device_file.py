@@ -7,6 +7,8 @@ Lengths in metres, masses in kg, forces in N, legs in thesis order 1..6.
 
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
@@ -14,6 +16,15 @@ from pathlib import Path
 import numpy as np
 
 from app.config import Table, load_toml
+
+# Physical ranges of a desktop haptic device: each field's message states its range.
+MAX_SIZE_M = 2.0         # joint coordinates, lengths, heights [m]
+MIN_LENGTH_M = 1e-3      # stroke and leg length [m]
+MIN_MASS_KG, MAX_MASS_KG = 1e-3, 50.0  # moving parts [kg]
+MAX_INERTIA = 10.0       # principal inertia [kg m^2]
+MAX_FORCE_N = 1e4        # actuator forces, sensor resolution and noise [N]
+MAX_CAPACITY = 1e5       # F/T sensor range [N, N m]
+NAME_PATTERN = re.compile(r"[^\x00-\x1f\x7f]{1,64}")  # printable: it goes into the MJCF
 
 
 @dataclass(frozen=True)
@@ -97,14 +108,20 @@ class DeviceDescription:
 
 def parse_device(doc: Table) -> DeviceDescription:
     geo = doc.table("geometry")
-    base = np.array(geo.matrix("base_joints", 6, 3))
-    plat = np.array(geo.matrix("platform_joints", 6, 3))
-    home = np.array(geo.vector("home_pose", 6))
+    base = np.array(geo.matrix("base_joints", 6, 3, min=-MAX_SIZE_M, max=MAX_SIZE_M, unit="m"))
+    plat = np.array(geo.matrix("platform_joints", 6, 3, min=-MAX_SIZE_M, max=MAX_SIZE_M,
+                               unit="m"))
+    home = np.array(geo.vector("home_pose", 6, min=-MAX_SIZE_M, max=MAX_SIZE_M,
+                               unit="m (x, y, z) and rad (roll, pitch, yaw)"))
+    for i, axis in enumerate(("roll", "pitch", "yaw"), start=3):
+        if abs(home[i]) > math.pi / 2:
+            raise geo.error(f"home_pose[{i}]", f"{axis} must be in [-pi/2, pi/2] rad (1.5708), "
+                            f"got {home[i]:g}")
     geo.finish()
 
     pl = doc.table("platform")
-    mass = pl.number("mass", positive=True)
-    inertia = np.array(pl.vector("inertia", 3))
+    mass = pl.number("mass", min=MIN_MASS_KG, max=MAX_MASS_KG, unit="kg")
+    inertia = np.array(pl.vector("inertia", 3, min=0.0, max=MAX_INERTIA, unit="kg m^2"))
     if np.any(inertia <= 0):
         raise pl.error("inertia", "principal inertias must be > 0")
     ixx, iyy, izz = inertia
@@ -115,15 +132,16 @@ def parse_device(doc: Table) -> DeviceDescription:
     ac = doc.table("actuator")
     actuator = ActuatorSpec(
         model=ac.string("model"),
-        stroke=ac.number("stroke", positive=True),
-        mid_stroke_length=ac.number("mid_stroke_length", positive=True),
-        housing_mass=ac.number("housing_mass", positive=True),
-        housing_com=ac.number("housing_com", min=0.0),
-        rod_mass=ac.number("rod_mass", positive=True),
-        rod_com=ac.number("rod_com", min=0.0),
-        rated_force=ac.number("rated_force", positive=True),
-        max_force=ac.number("max_force", positive=True),
-        position_counts=ac.integer("position_counts", min=2),
+        stroke=ac.number("stroke", min=MIN_LENGTH_M, max=MAX_SIZE_M, unit="m"),
+        mid_stroke_length=ac.number("mid_stroke_length", min=MIN_LENGTH_M, max=MAX_SIZE_M,
+                                    unit="m"),
+        housing_mass=ac.number("housing_mass", min=MIN_MASS_KG, max=MAX_MASS_KG, unit="kg"),
+        housing_com=ac.number("housing_com", min=0.0, max=MAX_SIZE_M, unit="m"),
+        rod_mass=ac.number("rod_mass", min=MIN_MASS_KG, max=MAX_MASS_KG, unit="kg"),
+        rod_com=ac.number("rod_com", min=0.0, max=MAX_SIZE_M, unit="m"),
+        rated_force=ac.number("rated_force", positive=True, max=MAX_FORCE_N, unit="N"),
+        max_force=ac.number("max_force", positive=True, max=MAX_FORCE_N, unit="N"),
+        position_counts=ac.integer("position_counts", min=2, max=2**24),
     )
     if actuator.stroke >= actuator.mid_stroke_length:
         raise ac.error("stroke", "must be shorter than mid_stroke_length "
@@ -135,22 +153,26 @@ def parse_device(doc: Table) -> DeviceDescription:
     se = doc.table("sensor")
     sensor = SensorSpec(
         model=se.string("model"),
-        mass=se.number("mass", min=0.0),
-        height=se.number("height", min=0.0),
-        force_resolution=se.number("force_resolution", positive=True),
-        torque_resolution=se.number("torque_resolution", positive=True),
-        force_capacity=_positive_vector(se, "force_capacity"),
-        torque_capacity=_positive_vector(se, "torque_capacity"),
-        force_noise=se.number("force_noise", min=0.0),
-        torque_noise=se.number("torque_noise", min=0.0),
+        mass=se.number("mass", min=0.0, max=MAX_MASS_KG, unit="kg"),
+        height=se.number("height", min=0.0, max=MAX_SIZE_M, unit="m"),
+        force_resolution=se.number("force_resolution", positive=True, max=MAX_FORCE_N,
+                                   unit="N per count"),
+        torque_resolution=se.number("torque_resolution", positive=True, max=MAX_FORCE_N,
+                                    unit="N m per count"),
+        force_capacity=_positive_vector(se, "force_capacity", "N"),
+        torque_capacity=_positive_vector(se, "torque_capacity", "N m"),
+        force_noise=se.number("force_noise", min=0.0, max=MAX_FORCE_N, unit="N"),
+        torque_noise=se.number("torque_noise", min=0.0, max=MAX_FORCE_N, unit="N m"),
     )
     se.finish()
 
     ha = doc.table("handle")
-    handle = HandleSpec(mass=ha.number("mass", positive=True),
-                        com_height=ha.number("com_height", min=0.0))
+    handle = HandleSpec(mass=ha.number("mass", min=MIN_MASS_KG, max=MAX_MASS_KG, unit="kg"),
+                        com_height=ha.number("com_height", min=0.0, max=MAX_SIZE_M, unit="m"))
     ha.finish()
     name = doc.string("name")
+    if not NAME_PATTERN.fullmatch(name):
+        raise doc.error("name", f"must be 1 to 64 printable characters, got {name!r}")
     payload = doc.string("payload", "haptic", choices=PAYLOADS)
     doc.finish()
 
@@ -163,8 +185,8 @@ def parse_device(doc: Table) -> DeviceDescription:
     return desc
 
 
-def _positive_vector(t: Table, key: str) -> tuple[float, float, float]:
-    v = t.vector(key, 3)
+def _positive_vector(t: Table, key: str, unit: str) -> tuple[float, float, float]:
+    v = t.vector(key, 3, min=0.0, max=MAX_CAPACITY, unit=unit)
     if min(v) <= 0:
         raise t.error(key, "capacities must be > 0")
     return v

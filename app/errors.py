@@ -18,3 +18,15 @@ class InputError(HapticTeleopError, ValueError):
 
 class DeviceError(HapticTeleopError):
     """The device (simulated or real) failed; the loop goes to its safe state."""
+
+
+class Interrupted(HapticTeleopError):
+    """SIGINT or SIGTERM stopped a command at session time `t` [s]; the CLI exits with
+    128 + the signal number (130, 143) after the command kept what it had recorded."""
+
+    def __init__(self, signum: int, t: float) -> None:
+        import signal
+
+        self.signum, self.t = signum, t
+        self.exit_code = 128 + signum
+        super().__init__(f"interrupted by {signal.Signals(signum).name} at {t:.1f} s")

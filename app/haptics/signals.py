@@ -8,12 +8,14 @@ header `t,fx,fy,fz,tx,ty,tz` (or any subset of the named columns).
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from app.config import read_text
 from app.errors import InputError
 
 WRENCH_COLUMNS = ("fx", "fy", "fz", "tx", "ty", "tz")
@@ -98,15 +100,53 @@ class BandLimitedRandom:
         return fade * self.std * math.sqrt(2.0 / self.components) * total
 
 
+class _Cursor:
+    """Index of the last looked-up interval, so a forward-moving clock finds its interval in
+    O(1) amortized; a jump (backwards, or far ahead) falls back to a binary search."""
+
+    __slots__ = ("i",)
+
+    def __init__(self) -> None:
+        self.i = 0
+
+
 @dataclass(frozen=True)
 class Table:
-    """Linear interpolation in (times, values); held at the ends."""
+    """Linear interpolation in (times, values); held at the ends. O(1) amortized per call
+    for increasing t (a session's clock), O(log n) after a jump."""
 
     times: tuple[float, ...]
     values: tuple[float, ...]
+    _t: np.ndarray = field(init=False, repr=False, compare=False)
+    _v: np.ndarray = field(init=False, repr=False, compare=False)
+    _cursor: _Cursor = field(init=False, repr=False, compare=False, default_factory=_Cursor)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_t", np.asarray(self.times, float))
+        object.__setattr__(self, "_v", np.asarray(self.values, float))
 
     def value(self, t: float) -> float:
-        return float(np.interp(t, self.times, self.values))
+        times, n = self._t, len(self._t)
+        if t <= times[0]:
+            return float(self._v[0])
+        if t >= times[-1]:
+            return float(self._v[-1])
+        i = self._cursor.i
+        if not times[i] <= t:  # the clock went back: search
+            i = int(np.searchsorted(times, t, side="right")) - 1
+        else:
+            for _ in range(4):  # the next few intervals first (ticks shorter than rows)
+                if t < times[i + 1]:
+                    break
+                i += 1
+            else:
+                if t >= times[i + 1]:
+                    i = int(np.searchsorted(times, t, side="right")) - 1
+        i = min(i, n - 2)
+        self._cursor.i = i
+        t0, t1 = times[i], times[i + 1]
+        v0, v1 = self._v[i], self._v[i + 1]
+        return float(v0 + (v1 - v0) * (t - t0) / (t1 - t0))
 
 
 @dataclass(frozen=True)
@@ -119,14 +159,13 @@ class Channels:
         return np.array([s.value(t) for s in self.signals])
 
 
-def read_csv_channels(path: str | Path, columns: tuple[str, ...] = WRENCH_COLUMNS) -> Channels:
-    """Channels from a CSV file with a `t` column and any of `columns`; others are zero."""
+def read_csv_channels(path: str | Path, columns: tuple[str, ...] = WRENCH_COLUMNS,
+                      max_abs: float = 1000.0, max_time: float = 3600.0) -> Channels:
+    """Channels from a UTF-8 CSV file with a `t` column [s] and any of `columns`; others are
+    zero. Every value must be finite: t in [0, max_time] s, strictly increasing; the
+    channels within +-max_abs (N or N m for a wrench)."""
     path = Path(path)
-    try:
-        with path.open(newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read ({exc.strerror})") from None
+    rows = list(csv.reader(io.StringIO(read_text(path), newline="")))
     if not rows:
         raise InputError(f"{path}: empty file; expected a header t,{','.join(columns)}")
     header = [h.strip() for h in rows[0]]
@@ -136,26 +175,43 @@ def read_csv_channels(path: str | Path, columns: tuple[str, ...] = WRENCH_COLUMN
     if unknown:
         raise InputError(f"{path}: unknown column {unknown[0]!r}; expected t and any of "
                          f"{','.join(columns)}")
+    if len(set(header)) != len(header):
+        raise InputError(f"{path}: a column appears twice in the header {','.join(header)}")
     data = []
     for n, row in enumerate(rows[1:], start=2):
         if not row:
             continue
-        try:
-            data.append([float(v) for v in row])
-        except ValueError:
-            raise InputError(f"{path}: line {n}: not a number in {row!r}") from None
         if len(row) != len(header):
             raise InputError(f"{path}: line {n}: expected {len(header)} values, got {len(row)}")
+        data.append([_csv_number(path, n, name, v, max_time if name == "t" else max_abs,
+                                 name == "t") for name, v in zip(header, row)])
     if len(data) < 1:
         raise InputError(f"{path}: no data rows")
     arr = np.array(data)
     times = arr[:, header.index("t")]
-    if np.any(np.diff(times) <= 0):
-        raise InputError(f"{path}: column t must increase strictly")
+    bad = np.flatnonzero(np.diff(times) <= 0)
+    if len(bad):
+        raise InputError(f"{path}: line {bad[0] + 3}: column t must increase strictly "
+                         f"({times[bad[0] + 1]:g} after {times[bad[0]]:g})")
     signals = []
     for name in columns:
         if name in header:
-            signals.append(Table(tuple(times), tuple(arr[:, header.index(name)])))
+            signals.append(Table(tuple(times.tolist()),
+                                 tuple(arr[:, header.index(name)].tolist())))
         else:
             signals.append(Constant())
     return Channels(tuple(signals))
+
+
+def _csv_number(path: Path, line: int, column: str, text: str, limit: float,
+                is_time: bool) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise InputError(f"{path}: line {line}: column {column}: not a number: "
+                         f"{text.strip()!r}") from None
+    lo, unit = (0.0, "s") if is_time else (-limit, "N or N m")
+    if not (math.isfinite(value) and lo <= value <= limit):
+        raise InputError(f"{path}: line {line}: column {column}: must be a finite number in "
+                         f"[{lo:g}, {limit:g}] {unit}, got {text.strip()}")
+    return value

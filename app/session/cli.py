@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from app.errors import InputError
+from app.output_paths import check_output_dir
 
 
 def register(sub) -> None:
@@ -33,24 +34,31 @@ def register(sub) -> None:
 def _run(args) -> int:
     from app.session.headless import run_scenario
     from app.session.progress import ProgressBar
-    from app.session.scenario import load_scenario, with_overrides
+    from app.session.scenario import (
+        MAX_DURATION_S,
+        MAX_SEED,
+        MIN_DURATION_S,
+        load_scenario,
+        with_overrides,
+    )
 
+    out = check_output_dir(args.out)
     scenario = load_scenario(args.scenario)
     changes = {}
     if args.seed is not None:
-        if args.seed < 0:
-            raise InputError(f"--seed: must be >= 0, got {args.seed}")
+        if not 0 <= args.seed <= MAX_SEED:
+            raise InputError(f"--seed: must be an integer in [0, {MAX_SEED}], got {args.seed}")
         changes["seed"] = args.seed
     if args.duration is not None:
-        if not args.duration > 0:
-            raise InputError(f"--duration: must be > 0, got {args.duration:g}")
+        if not MIN_DURATION_S <= args.duration <= MAX_DURATION_S:  # NaN fails too
+            raise InputError(f"--duration: must be in [{MIN_DURATION_S:g}, {MAX_DURATION_S:g}] "
+                             f"s, got {args.duration:g}")
         changes["duration"] = args.duration
     if args.no_viser:
         changes["record_viser"] = False
     if args.mcap:
         changes["record_mcap"] = True
     scenario = with_overrides(scenario, **changes)
-    out = Path(args.out)
     print(f"{scenario.name}: {scenario.controller}, faults {scenario.faults.name}, world "
           f"{scenario.world}, operator {scenario.operator.type}, up to {scenario.duration:g} s",
           flush=True)

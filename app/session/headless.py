@@ -1,6 +1,7 @@
 """Headless runs: a scenario to completion, as fast as possible, with its outputs.
 
-Writes into the output directory:
+Streams into the output directory as the run goes (memory is flat in the run's
+length) and finishes when it ends or is interrupted:
 - metrics.json: completed, completion_time_s, collisions, min_clearance_m,
   path_length_m, mae_handle_x_m / _y_m (platform against the admittance
   reference, whole run and after the fault onset), max/mean feedback force,
@@ -11,7 +12,8 @@ Writes into the output directory:
 - teleop.png (handle x/y and contact force over time, like the thesis's
   Figure 24) and path.png (the robot's path on the map);
 - session.viser, a recording that plays back in the browser
-  (`haptic-teleop playback DIR`);
+  (`haptic-teleop playback DIR`; subsampled for long runs, see
+  `app.session.viser_recording`);
 - session.mcap with `record_mcap` (`app.session.mcap_recording`), for Foxglove.
 """
 
@@ -25,13 +27,14 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
-
-from app.errors import InputError
+from app.errors import InputError, Interrupted
+from app.interrupts import catch_interrupts
+from app.output_paths import check_output_dir
 from app.session.build import build_engine
 from app.session.mcap_recording import McapRecorder
-from app.session.recording import Recorder, column
+from app.session.recording import PLOT_COLUMNS, Recorder
 from app.session.scenario import Scenario
+from app.session.viser_recording import ViserRecording, frame_ticks
 
 WALL_CLOCK_METRICS = ("realtime_factor", "wall_time_s")
 PACED_NICE = -10  # a paced run's loop thread [nice]
@@ -39,28 +42,90 @@ PACED_NICE = -10  # a paced run's loop thread [nice]
 
 def run_scenario(scenario: Scenario, out: Path | None = None,
                  progress: Callable[[float, float], None] | None = None) -> dict:
-    """Run `scenario` headless; write its outputs to `out` (when given); return the metrics."""
+    """Run `scenario` headless; stream its outputs into `out` (when given); return the metrics.
+
+    Everything is checked before any work starts (`out`, then the files the engine
+    reads). SIGINT or SIGTERM stops the run after a whole tick: the device goes to its
+    safe state, what was recorded is written (metrics.json says "interrupted at T s")
+    and `Interrupted` is raised (the CLI exits with 130 or 143).
+    """
+    out = check_output_dir(out) if out is not None else None
     engine = build_engine(scenario)
-    recorder = Recorder(snapshot_every=33 if out is not None and scenario.record_viser else 0)
-    engine.on_tick = recorder.sample
-    start = time.perf_counter()
-    mcap = None
-    try:
-        if out is not None and scenario.record_mcap:
-            mcap = McapRecorder.in_dir(out, engine)
-            engine.on_tick = lambda e: (recorder.sample(e), mcap.sample(e))
-        with _real_time_priority(scenario.device.backend != "sim"):
-            engine.run(scenario.duration, stop_at_goal=scenario.stop_at_goal,
-                       progress=(lambda t: progress(t, scenario.duration)) if progress else None)
-    finally:
-        wall = time.perf_counter() - start
-        engine.device.close()
-        if mcap is not None:
-            mcap.close()
-    metrics = session_metrics(engine, recorder, wall)
-    if out is not None:
-        write_outputs(out, engine, recorder, metrics)
+    interrupted: Interrupted | None = None
+    with catch_interrupts() as interrupt:
+        try:
+            sinks = RunSinks(out, engine, scenario)
+        except BaseException:
+            engine.device.close()
+            raise
+        engine.on_tick = lambda e: (sinks.sample(e), interrupt.check(e.t))
+        start = time.perf_counter()
+        try:
+            with _real_time_priority(scenario.device.backend != "sim"):
+                engine.run(scenario.duration, stop_at_goal=scenario.stop_at_goal,
+                           progress=(lambda t: progress(t, scenario.duration)) if progress
+                           else None)
+        except Interrupted as exc:
+            interrupted = exc
+            engine.estop(f"interrupted at {exc.t:.1f} s")
+        except BaseException:
+            sinks.discard()
+            raise
+        finally:
+            wall = time.perf_counter() - start
+            engine.device.close()  # forces off: the safe state, before anything is written
+        metrics = session_metrics(engine, sinks.recorder, wall)
+        if interrupted is not None:
+            metrics["outcome"] = f"interrupted at {interrupted.t:.1f} s"
+        if out is not None:
+            write_outputs(out, engine, sinks, metrics)
+        if interrupted is None and interrupt.signum is not None:  # came while writing
+            interrupted = Interrupted(interrupt.signum, engine.t)
+    if interrupted is not None:
+        raise interrupted
     return metrics
+
+
+class RunSinks:
+    """Where a run's ticks go as it runs: the recorder (time series, operator input, the
+    metrics' sums), the .viser recording and session.mcap. Creates `out`."""
+
+    def __init__(self, out: Path | None, engine, scenario: Scenario) -> None:
+        fault_start = min((f.start for f in engine.loop.faults.legs), default=None)
+        period = engine.device.period
+        self.viser: ViserRecording | None = None
+        self.mcap: McapRecorder | None = None
+        self.frame_ticks = frame_ticks(scenario.duration, period)
+        if out is not None:
+            try:
+                out.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise InputError(f"{out}: cannot create the output directory "
+                                 f"({exc.strerror})") from None
+        self.recorder = Recorder(out, fault_start=fault_start)
+        try:
+            if out is not None and scenario.record_viser:
+                self.viser = ViserRecording(out / "session.viser", engine.desc,
+                                            engine.world_spec, self.frame_ticks * period)
+            if out is not None and scenario.record_mcap:
+                self.mcap = McapRecorder.in_dir(out, engine)
+        except BaseException:
+            self.discard()
+            raise
+
+    def sample(self, engine) -> None:
+        self.recorder.sample(engine)
+        if self.viser is not None and (engine.ticks - 1) % self.frame_ticks == 0:
+            self.viser.add(engine.snapshot())
+        if self.mcap is not None:
+            self.mcap.sample(engine)
+
+    def discard(self) -> None:
+        self.recorder.discard()
+        if self.viser is not None:
+            self.viser.discard()
+        if self.mcap is not None:
+            self.mcap.close()
 
 
 @contextlib.contextmanager
@@ -84,20 +149,10 @@ def _real_time_priority(paced: bool, nice: int = PACED_NICE):
 
 
 def session_metrics(engine, recorder: Recorder, wall_s: float) -> dict:
-    data = recorder.table()
     m = dict(engine.mission.metrics())
-    err_x, err_y = np.abs(column(data, "err_x")), np.abs(column(data, "err_y"))
-    running = column(data, "safety") == 0
-    fault_start = min((f.start for f in engine.loop.faults.legs), default=None)
-    after = running & (column(data, "t") >= fault_start) if fault_start is not None else running
+    m.update(recorder.stats.metrics())
     safety = engine.loop.safety
     m.update({
-        "mae_handle_x_m": float(np.mean(err_x[running])) if running.any() else None,
-        "mae_handle_y_m": float(np.mean(err_y[running])) if running.any() else None,
-        "mae_handle_x_after_fault_m": float(np.mean(err_x[after])) if after.any() else None,
-        "mae_handle_y_after_fault_m": float(np.mean(err_y[after])) if after.any() else None,
-        "max_contact_force_n": float(np.max(np.hypot(column(data, "hand_fx"),
-                                                     column(data, "hand_fy")))),
         "duration_s": engine.t,
         "controller": engine.snapshot().controller,
         "faults": engine.loop.faults.name,
@@ -109,23 +164,18 @@ def session_metrics(engine, recorder: Recorder, wall_s: float) -> dict:
     return m
 
 
-def write_outputs(out: Path, engine, recorder: Recorder, metrics: dict) -> list[Path]:
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"{out}: cannot create the output directory ({exc.strerror})") from None
-    files = [out / "metrics.json"]
-    files[0].write_text(json.dumps(metrics, indent=1) + "\n")
-    files += recorder.write(out)
+def write_outputs(out: Path, engine, sinks: RunSinks, metrics: dict) -> list[Path]:
+    """Finish the streamed files and write metrics.json and the figures into `out`."""
     from app.session.plots import plot_path, plot_teleop
 
-    data = recorder.table()
-    files.append(plot_teleop(out / "teleop.png", data))
-    files.append(plot_path(out / "path.png", engine.world_spec, data))
-    if recorder.snapshots:
-        from app.session.viser_recording import write_viser_recording
-
-        files.append(write_viser_recording(out / "session.viser", engine.desc,
-                                           engine.world_spec, recorder.snapshots,
-                                           recorder.snapshot_every * engine.device.period))
+    files = [out / "metrics.json"]
+    files[0].write_text(json.dumps(metrics, indent=1) + "\n")
+    files += sinks.recorder.close()
+    trace = sinks.recorder.trace.table()
+    files.append(plot_teleop(out / "teleop.png", trace, PLOT_COLUMNS))
+    files.append(plot_path(out / "path.png", engine.world_spec, trace, PLOT_COLUMNS))
+    if sinks.viser is not None:
+        files.append(sinks.viser.close())
+    if sinks.mcap is not None:
+        files.append(sinks.mcap.close())
     return files

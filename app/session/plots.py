@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from app.session.recording import column
+from app.session.recording import COLUMNS
+from app.session.recording import column as _column
 
 
 def _pyplot():
@@ -18,8 +19,13 @@ def _pyplot():
     return plt
 
 
-def plot_teleop(path: Path, data: np.ndarray) -> Path:
+def plot_teleop(path: Path, data: np.ndarray, columns: tuple[str, ...] = COLUMNS) -> Path:
+    """data: rows of `columns` (the time series, or the recorder's thinned plot trace)."""
     plt = _pyplot()
+
+    def column(data, name):
+        return _column(data, name, columns)
+
     t = column(data, "t")
     fig, (a, b) = plt.subplots(2, 1, figsize=(11, 6), sharex=True)
     a.plot(t, column(data, "handle_x") * 1000, label="handle x (speed)")
@@ -42,8 +48,11 @@ def plot_teleop(path: Path, data: np.ndarray) -> Path:
     return path
 
 
-def plot_path(path: Path, spec, data: np.ndarray) -> Path:
+def plot_path(path: Path, spec, data: np.ndarray, columns: tuple[str, ...] = COLUMNS) -> Path:
     from app.teleop.world_plot import draw_world
+
+    def column(data, name):
+        return _column(data, name, columns)
 
     xy = np.column_stack([column(data, "robot_x"), column(data, "robot_y")])
     pose = (column(data, "robot_x")[-1], column(data, "robot_y")[-1],

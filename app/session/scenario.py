@@ -22,11 +22,13 @@ the scenario file. Shipped scenarios: `app/data/scenarios/*.toml`, by name.
 from __future__ import annotations
 
 import dataclasses
+import functools
+import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from app.config import Table, load_toml
+from app.config import MAX_SEED, Table, load_toml
 from app.control.controllers import CONTROLLERS
 from app.control.faults import NO_FAULTS, FaultSet, load_faults
 from app.control.faults import PRESETS as FAULT_PRESETS
@@ -48,6 +50,11 @@ from app.haptics.signals import (
 OPERATOR_TYPES = ("pilot", "profile", "replay", "none")
 BACKENDS = ("sim", "emulated", "real")
 SIGNAL_KINDS = ("constant", "step", "ramp", "sine", "random")
+# Ranges of a session (one home: the CLI's --duration and --seed use them too).
+MIN_DURATION_S = 0.01     # ten ticks at 1 kHz
+MAX_DURATION_S = 3600.0   # an hour: longer sessions are split into runs
+MAX_WRENCH = 1000.0       # a scripted hand's force [N] or torque [N m]
+MAX_SIGNAL_HZ = 500.0     # Nyquist at the 1 kHz haptic rate
 
 
 @dataclass(frozen=True)
@@ -137,10 +144,11 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
     t = doc.table("device", {})
     out["device"] = DeviceChoice(
         backend=t.string("backend", "sim", choices=BACKENDS), file=_path(t, "file", base),
-        seed=t.integer("seed", None, min=0), leg_noise_counts=t.number("leg_noise_counts", 0.0,
-                                                                      min=0.0),
+        seed=t.integer("seed", None, min=0, max=MAX_SEED),
+        leg_noise_counts=t.number("leg_noise_counts", 0.0, min=0.0, max=1000.0, unit="counts"),
         actuators=t.string("actuators", None), ft=t.string("ft", None),
-        baud=t.integer("baud", None, min=1200), calibration=_path(t, "calibration", base))
+        baud=t.integer("baud", None, min=1200, max=4_000_000),
+        calibration=_path(t, "calibration", base))
     t.finish()
 
     if "controller" in doc:
@@ -158,7 +166,7 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
     if preset and file:
         raise t.error("file", "give either preset or file, not both")
     out["faults"] = load_faults(file) if file else FAULT_PRESETS[preset or "none"]
-    out["fault_start"] = t.number("start", None, min=0.0)
+    out["fault_start"] = t.number("start", None, min=0.0, max=MAX_DURATION_S, unit="s")
     out["disturbance"] = t.boolean("disturbance", False)
     t.finish()
 
@@ -173,20 +181,22 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
 
     t = doc.table("feedback", {})
     out["feedback_enabled"] = t.boolean("enabled", True)
-    out["feedback_gain"] = t.number("gain", 1.0, min=0.0)
-    out["feedback_max_force"] = t.number("max_force", 10.0, positive=True)
-    out["influence_distance"] = t.number("influence_distance", 0.5, positive=True)
+    out["feedback_gain"] = t.number("gain", 1.0, min=0.0, max=10.0)
+    out["feedback_max_force"] = t.number("max_force", 10.0, positive=True, max=100.0, unit="N")
+    out["influence_distance"] = t.number("influence_distance", 0.5, positive=True, max=10.0,
+                                         unit="m")
     t.finish()
 
     t = doc.table("mapping", {})
-    out["travel"] = t.number("travel", 0.010, positive=True, max=0.03)
+    out["travel"] = t.number("travel", 0.010, positive=True, max=0.03, unit="m")
     out["dead_zone"] = t.number("dead_zone", 0.10, min=0.0, max=0.9)
     out["expo"] = t.number("expo", 1.0, min=1.0, max=5.0)
     t.finish()
 
     t = doc.table("run", {})
-    out["duration"] = t.number("duration", 200.0, positive=True)
-    out["seed"] = t.integer("seed", 0, min=0)
+    out["duration"] = t.number("duration", 200.0, min=MIN_DURATION_S, max=MAX_DURATION_S,
+                               unit="s")
+    out["seed"] = t.integer("seed", 0, min=0, max=MAX_SEED)
     out["stop_at_goal"] = t.boolean("stop_at_goal", True)
     out["record_viser"] = t.boolean("record_viser", True)
     out["record_mcap"] = t.boolean("record_mcap", False)
@@ -224,23 +234,27 @@ def _signals(tables: list[Table]) -> Channels:
     for s in tables:
         axis = s.string("axis", choices=WRENCH_COLUMNS)
         kind = s.string("kind", choices=SIGNAL_KINDS)
+        amplitude = functools.partial(s.number, min=-MAX_WRENCH, max=MAX_WRENCH, unit="N or N m")
+        time = functools.partial(s.number, min=0.0, max=MAX_DURATION_S, unit="s")
+        hertz = functools.partial(s.number, positive=True, max=MAX_SIGNAL_HZ, unit="Hz")
         if kind == "constant":
-            sig = Constant(s.number("amplitude"))
+            sig = Constant(amplitude("amplitude"))
         elif kind == "step":
-            sig = Step(s.number("amplitude"), s.number("t0", 0.0, min=0.0),
-                       s.number("t1", float("inf"), min=0.0))
+            sig = Step(amplitude("amplitude"), time("t0", 0.0), time("t1", float("inf")))
         elif kind == "ramp":
-            t0, t1 = s.number("t0", 0.0, min=0.0), s.number("t1")
+            t0, t1 = time("t0", 0.0), time("t1")
             if t1 <= t0:
                 raise s.error("t1", f"must be after t0 = {t0:g} s, got {t1:g}")
-            sig = Ramp(s.number("amplitude"), t0, t1)
+            sig = Ramp(amplitude("amplitude"), t0, t1)
         elif kind == "sine":
-            sig = Sine(s.number("amplitude"), s.number("frequency", positive=True),
-                       s.number("phase", 0.0), s.number("t0", 0.0, min=0.0))
+            sig = Sine(amplitude("amplitude"), hertz("frequency"),
+                       s.number("phase", 0.0, min=-2 * math.pi, max=2 * math.pi, unit="rad"),
+                       time("t0", 0.0))
         else:
-            sig = BandLimitedRandom(s.number("std", positive=True),
-                                    s.number("bandwidth", positive=True),
-                                    s.integer("seed", 0, min=0), t0=s.number("t0", 0.0, min=0.0))
+            sig = BandLimitedRandom(s.number("std", positive=True, max=MAX_WRENCH,
+                                             unit="N or N m"),
+                                    hertz("bandwidth"), s.integer("seed", 0, min=0, max=MAX_SEED),
+                                    t0=time("t0", 0.0))
         s.finish()
         i = WRENCH_COLUMNS.index(axis)
         if not isinstance(channels[i], Constant) or channels[i].level:

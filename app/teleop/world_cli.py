@@ -9,12 +9,16 @@ import json
 import math
 from pathlib import Path
 
+from app.config import MAX_SEED
 from app.errors import InputError
+from app.output_paths import check_output_file
 from app.teleop.world_file import load_world, shipped_worlds
 from sim.lidar import Lidar, LidarConfig
 from sim.raycast import RayCaster
 from sim.robot import RobotConfig
 from sim.world import BOUNDARY, WorldSpec, clearance, signed_distances, world_geometry
+
+IMAGE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg")  # what `world show` can write
 
 
 def register(sub) -> None:
@@ -37,7 +41,8 @@ def register(sub) -> None:
 
     d = w.add_parser("show", help="draw a world (and optionally a scan) to a PNG")
     d.add_argument("file", help="world file or shipped world name")
-    d.add_argument("--out", required=True, help="output .png path")
+    d.add_argument("--out", required=True, help="output image: .png (added when there is no "
+                   "suffix), .pdf, .svg or .jpg")
     d.add_argument("--pose", nargs=3, type=float, metavar=("X", "Y", "YAW"),
                    help="also draw the robot and its noise-free scan at this pose")
     d.set_defaults(func=_show)
@@ -84,6 +89,8 @@ def _pose(spec: WorldSpec, pose) -> tuple[float, float, float]:
 
 
 def _scan(args) -> int:
+    if not 0 <= args.seed <= MAX_SEED:
+        raise InputError(f"--seed: must be an integer in [0, {MAX_SEED}], got {args.seed}")
     spec = load_world(args.file)
     pose = _pose(spec, args.pose)
     cfg = LidarConfig()
@@ -111,9 +118,12 @@ def _show(args) -> int:
     matplotlib.use("Agg")
     from app.teleop.world_plot import draw_world
 
+    out = Path(args.out)
+    if str(args.out).strip() and not out.suffix:
+        out = out.with_suffix(".png")  # what matplotlib would write; reported as written
+    out = check_output_file(out, "--out", IMAGE_SUFFIXES)
     spec = load_world(args.file)
     pose = _pose(spec, args.pose) if args.pose else None
-    out = Path(args.out)
     fig = draw_world(spec, pose)
     try:
         fig.savefig(out, dpi=120)

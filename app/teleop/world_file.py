@@ -6,6 +6,7 @@ are loaded by name (`load_world("thesis-course")`); anything else is a path.
 
 from __future__ import annotations
 
+import math
 from importlib import resources
 from pathlib import Path
 
@@ -16,6 +17,8 @@ from sim.robot import RobotConfig
 from sim.world import Box, Cylinder, Obstacle, Wall, WorldSpec, validate_world
 
 OBSTACLE_TYPES = ("cylinder", "box", "wall")
+MAX_SIZE_M = 1000.0   # a world's side, an obstacle's size [m]
+MAX_COORD_M = 1e4     # any coordinate [m] (validate_world then checks it is inside)
 
 
 def shipped_worlds() -> list[str]:
@@ -57,15 +60,17 @@ def load_world(name_or_path: str | Path, robot: RobotConfig | None = None) -> Wo
 def parse_world(t: Table, source: str) -> WorldSpec:
     """The world described by a parsed TOML table (types and signs checked, geometry not)."""
     name = t.string("name")
+    if not 1 <= len(name) <= 64 or not name.isprintable():
+        raise t.error("name", f"must be 1 to 64 printable characters, got {name!r}")
     size = _pair(t, "size", positive=True)
 
     start = t.table("start")
-    pose = start.vector("pose", 3)
+    pose = start.vector("pose", 3, min=-MAX_COORD_M, max=MAX_COORD_M, unit="m (x, y), rad (yaw)")
     start.finish()
 
     goal = t.table("goal")
     goal_position = _pair(goal, "position")
-    goal_radius = goal.number("radius", positive=True)
+    goal_radius = goal.number("radius", positive=True, max=MAX_SIZE_M, unit="m")
     goal.finish()
 
     waypoints: tuple[tuple[float, float], ...] = ()
@@ -78,7 +83,8 @@ def parse_world(t: Table, source: str) -> WorldSpec:
         for i, p in enumerate(raw):
             if not isinstance(p, list) or len(p) != 2:
                 raise route.error(f"waypoints[{i}]", f"expected [x, y], got {p!r}")
-            points.append(tuple(route.check_number(f"waypoints[{i}][{j}]", v)
+            points.append(tuple(route.check_number(f"waypoints[{i}][{j}]", v, min=-MAX_COORD_M,
+                                                   max=MAX_COORD_M, unit="m")
                                 for j, v in enumerate(p)))
         route.finish()
         waypoints = tuple(points)
@@ -91,11 +97,13 @@ def parse_world(t: Table, source: str) -> WorldSpec:
 
 
 def _pair(t: Table, key: str, positive: bool = False) -> tuple[float, float]:
-    x, y = t.vector(key, 2)
+    """[x, y] in metres: a point (within +-MAX_COORD_M) or, positive, a size (0, MAX_SIZE_M]."""
     if positive:
+        x, y = t.vector(key, 2)
         for i, v in enumerate((x, y)):
-            if v <= 0:
-                raise t.error(f"{key}[{i}]", f"must be > 0, got {v:g}")
+            t.check_number(f"{key}[{i}]", v, positive=True, max=MAX_SIZE_M, unit="m")
+        return (x, y)
+    x, y = t.vector(key, 2, min=-MAX_COORD_M, max=MAX_COORD_M, unit="m")
     return (x, y)
 
 
@@ -103,14 +111,16 @@ def _obstacle(ob: Table) -> Obstacle:
     kind = ob.string("type", choices=OBSTACLE_TYPES)
     if kind == "cylinder":
         result: Obstacle = Cylinder(center=_pair(ob, "center"),
-                                    radius=ob.number("radius", positive=True))
+                                    radius=ob.number("radius", positive=True, max=MAX_SIZE_M,
+                                                     unit="m"))
     elif kind == "box":
         result = Box(center=_pair(ob, "center"), size=_pair(ob, "size", positive=True),
-                     yaw=ob.number("yaw", 0.0))
+                     yaw=ob.number("yaw", 0.0, min=-2 * math.pi, max=2 * math.pi, unit="rad"))
     else:
         start, end = _pair(ob, "start"), _pair(ob, "end")
         if start == end:
             raise ob.error("end", "must differ from start (zero-length wall)")
-        result = Wall(start=start, end=end, thickness=ob.number("thickness", positive=True))
+        result = Wall(start=start, end=end,
+                      thickness=ob.number("thickness", positive=True, max=MAX_SIZE_M, unit="m"))
     ob.finish()
     return result

@@ -29,7 +29,7 @@ def test_default_device_matches_the_thesis(desc):
     (lambda s: s.replace('stroke = 0.0905', 'stroke = "long"'),
      r"actuator\.stroke: expected a number, got a string 'long'"),
     (lambda s: s.replace('rated_force = 17.0', 'rated_force = -17.0'),
-     r"actuator\.rated_force: must be > 0"),
+     r"actuator\.rated_force: must be in \(0, 10000\] N"),
     (lambda s: s.replace('home_pose = [0.0, 0.0, 0.26,', 'home_pose = [0.0, 0.0, 0.36,'),
      r"geometry\.home_pose: leg 1 would be .* mm long at home, outside the stroke"),
     (lambda s: s.replace('[ 0.129903811,  0.027000000, 0.0]', '[ 0.129903811, -0.027000000, 0.0]'),

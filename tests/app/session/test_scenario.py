@@ -49,7 +49,7 @@ def test_a_good_file_parses(tmp_path):
      r"controller\.name: unknown value 'pid'; expected one of nftsmc"),
     (lambda s: s.replace('preset = "haptic"', 'preset = "bad"'), r"faults\.preset: unknown value"),
     (lambda s: s.replace('[run]', '[run]\nspeed = 3'), r"run\.speed: unknown key"),
-    (lambda s: s.replace('duration = 5.0', 'duration = -1.0'), r"run\.duration: must be > 0"),
+    (lambda s: s.replace('duration = 5.0', 'duration = -1.0'), r"run\.duration: must be in \[0.01, 3600\] s"),
     (lambda s: s.replace('type = "pilot"', 'type = "robot"'), r"operator\.type: unknown value"),
     (lambda s: s.replace('careful = false', 'careful = "no"'),
      r"operator\.careful: expected true or false"),
