@@ -85,6 +85,18 @@ class Heatmap:
 
 
 @dataclass(frozen=True)
+class DrawPlan:
+    """What varies between draws (faults, plant, seed) and how it is sampled."""
+
+    faults: tuple[str, ...] | FaultDraws
+    plant: dict            # name -> tuple of levels or Range
+    seeds: tuple[int, ...]
+    method: str = "grid"
+    count: int = 1
+    seed: int = 0
+
+
+@dataclass(frozen=True)
 class CampaignSpec:
     name: str
     source: str
@@ -92,12 +104,7 @@ class CampaignSpec:
     controllers: tuple[str, ...]
     presets: tuple[str, ...]
     overrides: tuple[tuple[tuple[str, float], ...], ...]
-    faults: tuple[str, ...] | FaultDraws
-    plant: dict            # name -> tuple of levels or Range
-    seeds: tuple[int, ...]
-    method: str
-    count: int
-    seed: int
+    plan: DrawPlan
     heatmap: Heatmap | None = None
 
 
@@ -180,13 +187,15 @@ def parse_overrides(t: Table, key: str) -> tuple[tuple[tuple[str, float], ...], 
 
 def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
     from app.control.controllers import CONTROLLERS
-    from app.control.faults import PRESETS as FAULT_PRESETS
     from app.control.gains import PRESETS
 
     name = doc.string("name", "campaign")
     task = parse_task(doc.table("task"), base)
     f = doc.table("factors")
-    controllers = tuple(f.raw("controllers"))
+    controllers = f.raw("controllers")
+    if not isinstance(controllers, list) or not controllers:
+        raise f.error("controllers", f"expected a non-empty list of names, got {controllers!r}")
+    controllers = tuple(controllers)
     for c in controllers:
         if c not in CONTROLLERS:
             raise f.error("controllers", f"unknown controller {c!r}; known: "
@@ -196,6 +205,29 @@ def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
         if p not in PRESETS:
             raise f.error("presets", f"unknown gain preset {p!r}; known: {', '.join(PRESETS)}")
     overrides = parse_overrides(f, "overrides")
+    faults, plant, seeds = parse_draw_factors(f, base)
+    f.finish()
+    plan = parse_sampling(doc.table("sampling", {}), faults, plant, seeds)
+    heatmap = None
+    if "plots" in doc:
+        pl = doc.table("plots")
+        if "heatmap" in pl:
+            h = pl.table("heatmap")
+            from app.research.runs import METRIC_NAMES
+
+            factors = tuple(RunConfig("table2", 1.0, "proposed").factor_columns())
+            heatmap = Heatmap(h.string("metric", choices=METRIC_NAMES),
+                              h.string("x", choices=factors), h.string("y", choices=factors))
+            h.finish()
+        pl.finish()
+    doc.finish()
+    return CampaignSpec(name, doc.source, task, controllers, presets, overrides, plan, heatmap)
+
+
+def parse_draw_factors(f: Table, base: Path):
+    """(faults, plant, seeds) from a table with faults | fault_draws, plant, seeds."""
+    from app.control.faults import PRESETS as FAULT_PRESETS
+
     if "fault_draws" in f and "faults" in f:
         raise f.error("fault_draws", "give either faults (a list) or fault_draws, not both")
     if "fault_draws" in f:
@@ -209,7 +241,8 @@ def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
     else:
         faults = tuple(f.raw("faults", ["simulation"]))
         for spec in faults:
-            if spec not in FAULT_PRESETS and not (base / spec).is_file():
+            if not isinstance(spec, str) or (spec not in FAULT_PRESETS
+                                             and not (base / spec).is_file()):
                 raise f.error("faults", f"{spec!r} is neither a fault preset "
                                         f"({', '.join(FAULT_PRESETS)}) nor a fault file")
         faults = tuple(s if s in FAULT_PRESETS else str((base / s).resolve()) for s in faults)
@@ -221,8 +254,11 @@ def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
     if not isinstance(seeds, list) or not seeds or not all(
             isinstance(s, int) and not isinstance(s, bool) for s in seeds):
         raise f.error("seeds", f"expected a non-empty list of integers, got {seeds!r}")
-    f.finish()
-    s = doc.table("sampling", {})
+    return faults, plant, tuple(seeds)
+
+
+def parse_sampling(s: Table, faults, plant: dict, seeds: tuple[int, ...]) -> DrawPlan:
+    """method, count, seed of `s` (checked against the factors) into a `DrawPlan`."""
     method = s.string("method", "grid", choices=SAMPLING)
     count = s.integer("count", 1, min=1)
     seed = s.integer("seed", 0)
@@ -233,17 +269,7 @@ def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
         ranged = [k for k, v in plant.items() if isinstance(v, Range)]
         if ranged:
             raise s.error("method", f"plant factor {ranged[0]} is a range; grid needs levels")
-    heatmap = None
-    if "plots" in doc:
-        pl = doc.table("plots")
-        if "heatmap" in pl:
-            h = pl.table("heatmap")
-            heatmap = Heatmap(h.string("metric"), h.string("x"), h.string("y"))
-            h.finish()
-        pl.finish()
-    doc.finish()
-    return CampaignSpec(name, doc.source, task, controllers, presets, overrides, faults, plant,
-                        tuple(seeds), method, count, seed, heatmap)
+    return DrawPlan(faults, plant, seeds, method, count, seed)
 
 
 # -- expansion ---------------------------------------------------------------------------
@@ -261,7 +287,7 @@ def _pick(levels, u: float):
     return levels[min(int(u * len(levels)), len(levels) - 1)]
 
 
-def draws(spec: CampaignSpec) -> list[dict]:
+def draws(spec: DrawPlan) -> list[dict]:
     """The sampled draws: each a dict of faults, plant factors and seed."""
     plant_names = list(spec.plant)
     if spec.method == "grid":
@@ -294,16 +320,22 @@ def draws(spec: CampaignSpec) -> list[dict]:
 
 def expand(spec: CampaignSpec) -> list[RunConfig]:
     """Every run of the campaign: each draw crossed with controllers, presets, overrides."""
-    t = spec.task
-    runs = []
-    for d in draws(spec):
-        for controller, preset, overrides in itertools.product(
-                spec.controllers, spec.presets, spec.overrides):
-            runs.append(RunConfig(
-                task=t.kind, duration=t.duration, controller=controller, preset=preset,
-                overrides=overrides, faults=d["faults"], payload_pct=float(d["payload_pct"]),
-                com_offset_mm=float(d["com_offset_mm"]),
-                leg_noise_counts=float(d["leg_noise_counts"]),
-                disturbance=bool(d["disturbance"]), seed=int(d["seed"]), start=t.start,
-                nominal=t.nominal, nominal_file=t.nominal_file))
-    return runs
+    return [run for d in draws(spec.plan) for run in runs_of_draw(spec, d)]
+
+
+def runs_of_draw(spec: CampaignSpec, d: dict) -> list[RunConfig]:
+    """The runs of draw `d`: crossed with controllers, presets and override sets."""
+    return [draw_config(spec.task, d, controller, preset, overrides)
+            for controller, preset, overrides in itertools.product(
+                spec.controllers, spec.presets, spec.overrides)]
+
+
+def draw_config(t: TaskSpec, d: dict, controller: str, preset: str,
+                overrides: tuple[tuple[str, float], ...]) -> RunConfig:
+    """The resolved run of task `t` on draw `d` (see `draws`)."""
+    return RunConfig(
+        task=t.kind, duration=t.duration, controller=controller, preset=preset,
+        overrides=overrides, faults=d["faults"], payload_pct=float(d["payload_pct"]),
+        com_offset_mm=float(d["com_offset_mm"]), leg_noise_counts=float(d["leg_noise_counts"]),
+        disturbance=bool(d["disturbance"]), seed=int(d["seed"]), start=t.start,
+        nominal=t.nominal, nominal_file=t.nominal_file)
