@@ -133,13 +133,22 @@ def tracking_metrics(result: TrackingResult, fault_onsets: tuple[float, ...] = (
     (e.g. `onsets_of(faults)`); the first one ends the reaching-time window;
     empty gives eso_peak = 0.0 and times the reaching over the whole run.
     """
+    return signal_metrics(result.t, result.tau_command, result.s, result.x3_hat, fault_onsets)
+
+
+def signal_metrics(t: np.ndarray, tau_command: np.ndarray, s: np.ndarray, x3_hat: np.ndarray,
+                   fault_onsets: tuple[float, ...] = ()) -> dict:
+    """`tracking_metrics` from the sampled signals: t (n,) [s], tau_command (n, 6) [N],
+    s (n, 6), x3_hat (n, 6)."""
+    if len(t) == 0:
+        return dict.fromkeys(METRIC_KEYS, 0.0)
     return {
-        "chattering_n_per_s": chattering(result.t, result.tau_command),
-        "rms_tau_n": rms(result.tau_command),
-        "max_tau_n": peak(result.tau_command),
-        "reaching_time_s": reaching_time(result.t, result.s, min_s0=REACHING_MIN_S0,
+        "chattering_n_per_s": chattering(t, tau_command),
+        "rms_tau_n": rms(tau_command),
+        "max_tau_n": peak(tau_command),
+        "reaching_time_s": reaching_time(t, s, min_s0=REACHING_MIN_S0,
                                          t_end=min(fault_onsets, default=math.inf)),
-        "eso_peak": eso_peak(result.t, result.x3_hat, fault_onsets),
+        "eso_peak": eso_peak(t, x3_hat, fault_onsets),
     }
 
 
