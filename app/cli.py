@@ -29,8 +29,15 @@ COMMAND_MODULES = [
 INPUT_ERRORS = (InputError, SimInputError, DriverInputError)
 
 
+class OneLineErrorParser(argparse.ArgumentParser):
+    """A bad option is one line too (no usage block), exit 2; subcommands inherit it."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineErrorParser(
         prog="haptic-teleop",
         description="Haptic teleoperation with a fault-tolerant Stewart-platform master device.",
     )
