@@ -241,6 +241,10 @@ def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
         ready.set()
         channel.close()
         return
+    except Exception as exc:   # a crash while building: the UI says why, then the traceback
+        channel.write(("died", f"{type(exc).__name__}: {exc}"))
+        channel.close()
+        raise
     paced = spec.device == "sim"
     period = engine.device.period
     every = max(1, int(round(1.0 / (spec.publish_hz * period))))
@@ -321,9 +325,14 @@ class EngineProcess:
             self.process, self.channel, self.commands, self._stop = (process, channel,
                                                                      commands, stop)
             self._open, self._last_word = True, None
-        if not ready.wait(self.timeout_s):
-            self._close()
-            raise RuntimeError("engine process did not start")
+        end = time.monotonic() + self.timeout_s
+        while not ready.wait(0.05):
+            if not process.is_alive() or time.monotonic() > end:
+                self.latest()   # its last word, if any
+                why = self._last_word or (f"exit code {process.exitcode}"
+                                          if not process.is_alive() else "timed out")
+                self._close()
+                raise RuntimeError(f"engine process did not start ({why})")
         with self._lock:
             first = self.channel.read()
         if isinstance(first, tuple) and first[0] == "error":
