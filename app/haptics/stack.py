@@ -36,6 +36,7 @@ class HapticConfig:
     faults: FaultSet = NO_FAULTS
     disturbance: bool = False
     nominal: str = "identified"
+    nominal_file: str | None = None   # the model file of nominal = "estimated"
     admittance: AdmittanceConfig = AdmittanceConfig()
     safety: SafetyConfig = SafetyConfig()
 
@@ -46,7 +47,8 @@ class HapticConfig:
 
 def build_controller(desc: DeviceDescription, config: HapticConfig, period: float):
     return make_controller(config.controller, config.gains,
-                           nominal_model(desc, config.nominal), period,
+                           nominal_model(desc, config.nominal, model_file=config.nominal_file),
+                           period,
                            min(desc.actuator.max_force, config.safety.max_leg_force))
 
 

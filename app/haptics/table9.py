@@ -51,6 +51,7 @@ class Table9Settings:
     bandwidth: float = 0.4          # of the hand's random motion [Hz]
     nominal: str = "identified"
     plant: str = "haptic"           # "haptic" (sensor and handle on the platform) or "bare"
+    nominal_file: str | None = None  # model file of nominal = "estimated" (`identify`)
 
 
 def operator(settings: Table9Settings) -> VirtualHand:
@@ -102,7 +103,7 @@ def run_one(name: str, gains: str, settings: Table9Settings, desc=None,
     desc = (desc or DeviceDescription.default()).with_payload(settings.plant)
     device = SimulatedDevice(desc, seed=settings.seed)
     config = HapticConfig(controller=name, gains=GAINS[gains], faults=FAULTS["haptic"],
-                          nominal=settings.nominal)
+                          nominal=settings.nominal, nominal_file=settings.nominal_file)
     loop = build_loop(device, desc, config, operator=operator(settings))
     loop.reset()
     n = int(round(settings.duration / loop.dt))

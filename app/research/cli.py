@@ -30,10 +30,11 @@ def register(sub) -> None:
                    help="run as Ray tasks: auto starts or joins a local instance, an address "
                         "joins a cluster")
     p.set_defaults(func=cmd_campaign)
-    from app.research import stability_cli, tuning_cli
+    from app.research import identify_cli, stability_cli, tuning_cli
 
     tuning_cli.register(sub)
     stability_cli.register(sub)
+    identify_cli.register(sub)
 
 
 def _check_out(out: Path) -> None:

@@ -122,7 +122,7 @@ def load_model(path) -> EstimatedModel:
         raise t.error("inertia", f"principal terms must be > 0, got {list(inertia[:3])}")
     inertia = tuple(inertia) + (0.0,) * (6 - len(inertia))
     model = EstimatedModel(
-        mass, com, inertia, t.number("leg_mass", 0.0, min=0.0), t.number("mass_std", 0.0),
+        mass, com, inertia, t.number("leg_mass", 0.0), t.number("mass_std", 0.0),
         t.vector("com_std", 3, (0.0,) * 3), t.vector("inertia_std", None, (0.0,) * 6),
         t.number("leg_mass_std", 0.0), t.number("residual_rms_n", 0.0),
         t.integer("samples", 0))

@@ -61,16 +61,18 @@ def gains_of(config: RunConfig):
     return PRESETS[config.preset].replace(**dict(config.overrides))
 
 
-def _watchdog(device, geometry, safety: SafetyConfig):
-    act = device.desc.actuator
-    stroke = (act.min_length, act.max_length)
+def watchdog(pose_fn, geometry, stroke: tuple[float, float], reference=eq38,
+             safety: SafetyConfig | None = None):
+    """progress(t) callback raising `SafeStop` when the pose pose_fn() (6,) leaves the band
+    around reference(t), a leg leaves its stroke [m], the platform overspeeds or NaNs."""
+    safety = safety or SafetyConfig()
     state = {"last": None}
 
     def check(t: float) -> None:
-        pose = device.true_pose()
+        pose = pose_fn()
         if not np.all(np.isfinite(pose)):
             raise SafeStop("pose not finite", t)
-        err = np.abs(eq38(t)[0] - pose)
+        err = np.abs(reference(t)[0] - pose)
         if err[:3].max() > MAX_POSITION_ERROR_M or err[3:].max() > MAX_ANGLE_ERROR_RAD:
             raise SafeStop("pose left the workspace band", t)
         lengths = geometry.leg_lengths(pose)
@@ -84,6 +86,10 @@ def _watchdog(device, geometry, safety: SafetyConfig):
                 raise SafeStop("overspeed", t)
         state["last"] = (t, pose.copy())
     return check
+
+
+def stroke_of(desc) -> tuple[float, float]:
+    return (desc.actuator.min_length, desc.actuator.max_length)
 
 
 def nominal_for(config: RunConfig, desc):
@@ -110,7 +116,7 @@ def run(config: RunConfig, desc=None) -> dict:
                                  device.period, leg_force_limit=desc.actuator.max_force)
     faults = fault_set(config.faults)
     start = eq38(0.0)[0] if config.start == "on-trajectory" else None
-    check = _watchdog(device, geometry, SafetyConfig())
+    check = watchdog(device.true_pose, geometry, stroke_of(desc))
     row = config.factor_columns()
     try:
         result = run_tracking(device, controller, geometry, config.duration, faults=faults,
