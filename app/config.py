@@ -20,6 +20,7 @@ from app.errors import InputError
 
 _MISSING = object()
 MAX_SEED = 2**32 - 1  # every seed a user gives (numpy's 32-bit seed range)
+MAX_DURATION_S = 3600.0  # the longest run or simulation a command accepts [s]
 
 
 def load_toml(path: str | Path) -> Table:
@@ -131,7 +132,7 @@ class Table:
         if isinstance(value, bool) or not isinstance(value, int):
             raise self.error(key, f"expected an integer, got {_type_name(value)} {value!r}")
         if (min is not None and value < min) or (max is not None and value > max):
-            shown = f"{value}" if abs(value) < 10**15 else f"{float(value):.3g}"
+            shown = f"{value}" if abs(value) < 10**15 else f"an integer of {len(str(value))} digits"
             raise self.error(key, f"must be an integer {describe_range(min, max)}, got {shown}")
         return value
 

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from app.device_file import DeviceDescription
 from app.errors import InputError
+from app.output_paths import check_output_file
 
 
 def load_description(path: str | None) -> DeviceDescription:
@@ -35,8 +35,8 @@ def register(sub) -> None:
 def _export(args) -> int:
     from sim.mjcf import build_mjcf
 
+    out = check_output_file(args.file, "FILE", (".xml",))
     desc = load_description(args.device_file)
-    out = Path(args.file)
     try:
         out.write_text(build_mjcf(desc))
     except OSError as exc:

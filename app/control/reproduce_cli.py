@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
+import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
-from app.errors import InputError
+from app.config import MAX_DURATION_S
+from app.errors import InputError, Interrupted
+from app.interrupts import catch_interrupts
+from app.output_paths import check_output_dir
 
 
 def register(sub) -> None:
@@ -38,12 +44,9 @@ def register(sub) -> None:
 def _run(args) -> int:
     from app.control import reproduce
 
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"{out}: cannot create the output directory ({exc.strerror})") from None
+    out = check_output_dir(args.out)
     if args.name == "fig5":
+        _make_dir(out)
         reproduce.reproduce_fig5(out)
         return 0
     if args.name == "table9":
@@ -55,7 +58,9 @@ def _run(args) -> int:
         settings = table9.Table9Settings(duration=duration,
                                          nominal=args.nominal or table9.Table9Settings.nominal,
                                          plant=args.plant or table9.Table9Settings.plant)
-        table9.reproduce_table9(out, settings, progress=reproduce.progress_printer(sys.stderr))
+        _make_dir(out)
+        with _interruptible(out, args.name, reproduce.progress_printer(sys.stderr)) as progress:
+            table9.reproduce_table9(out, settings, progress=progress)
         return 0
     duration = _duration(args, reproduce.TableSettings.duration, reproduce.FAULT_START)
     settings = reproduce.TableSettings(duration=duration, start=args.start,
@@ -65,15 +70,48 @@ def _run(args) -> int:
     spec = reproduce.TABLES[args.name]
     print(f"{args.name}: {', '.join(spec.controllers)} on the {settings.plant} plant with the "
           f"{' and '.join(spec.gains)} gains, {duration:g} s each", flush=True)
-    reproduce.reproduce_table(args.name, out, settings,
-                              progress=reproduce.progress_printer(sys.stderr))
+    _make_dir(out)
+    with _interruptible(out, args.name, reproduce.progress_printer(sys.stderr)) as progress:
+        reproduce.reproduce_table(args.name, out, settings, progress=progress)
     return 0
+
+
+def _make_dir(out: Path) -> None:
+    """Made once every input is checked (nothing is written on bad input)."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{out}: cannot create the output directory ({exc.strerror})") from None
+
+
+@contextlib.contextmanager
+def _interruptible(out: Path, name: str, show: Callable[[str, float, float], None]):
+    """A progress callback that stops the reproduction at SIGINT/SIGTERM (between simulated
+    ticks: the plant is simulated, its safe state is simply not to step it); then
+    `out/metrics.json` says where it stopped and `Interrupted` goes to the CLI (130/143)."""
+    where = {"controller": None, "t": 0.0}
+
+    with catch_interrupts() as flag:
+        def progress(controller: str, t: float, duration: float) -> None:
+            where.update(controller=controller, t=t)
+            show(controller, t, duration)
+            flag.check(t)
+
+        try:
+            yield progress
+        except Interrupted as exc:
+            sys.stderr.write("\n")
+            doc = {"reproducing": name, "outcome": f"interrupted at {exc.t:.1f} s",
+                   "controller": where["controller"],
+                   "note": "the controllers finished before this one wrote their files"}
+            (out / "metrics.json").write_text(json.dumps(doc, indent=1) + "\n")
+            raise
 
 
 def _duration(args, default: float, fault_start: float) -> float:
     """--duration, or the table's default; it must reach past the fault onset."""
     duration = default if args.duration is None else args.duration
-    if not duration > fault_start:
-        raise InputError(f"--duration: must be > {fault_start:g} s (the faults start "
-                         f"then), got {duration:g}")
+    if not fault_start < duration <= MAX_DURATION_S:  # NaN fails too
+        raise InputError(f"--duration: must be in ({fault_start:g}, {MAX_DURATION_S:g}] s (the "
+                         f"faults start at {fault_start:g} s), got {duration:g}")
     return duration

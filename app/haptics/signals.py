@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.config import read_text
+from app.config import MAX_DURATION_S, read_text
 from app.errors import InputError
 
 WRENCH_COLUMNS = ("fx", "fy", "fz", "tx", "ty", "tz")
@@ -160,7 +160,7 @@ class Channels:
 
 
 def read_csv_channels(path: str | Path, columns: tuple[str, ...] = WRENCH_COLUMNS,
-                      max_abs: float = 1000.0, max_time: float = 3600.0) -> Channels:
+                      max_abs: float = 1000.0, max_time: float = MAX_DURATION_S) -> Channels:
     """Channels from a UTF-8 CSV file with a `t` column [s] and any of `columns`; others are
     zero. Every value must be finite: t in [0, max_time] s, strictly increasing; the
     channels within +-max_abs (N or N m for a wrench)."""

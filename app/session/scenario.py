@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from app.config import MAX_SEED, Table, load_toml
+from app.config import MAX_DURATION_S, MAX_SEED, Table, load_toml
 from app.control.controllers import CONTROLLERS
 from app.control.faults import NO_FAULTS, FaultSet, load_faults
 from app.control.faults import PRESETS as FAULT_PRESETS
@@ -46,13 +46,13 @@ from app.haptics.signals import (
     Step,
     read_csv_channels,
 )
+from app.teleop.world_file import shipped_worlds
 
 OPERATOR_TYPES = ("pilot", "profile", "replay", "none")
 BACKENDS = ("sim", "emulated", "real")
 SIGNAL_KINDS = ("constant", "step", "ramp", "sine", "random")
 # Ranges of a session (one home: the CLI's --duration and --seed use them too).
 MIN_DURATION_S = 0.01     # ten ticks at 1 kHz
-MAX_DURATION_S = 3600.0   # an hour: longer sessions are split into runs
 MAX_WRENCH = 1000.0       # a scripted hand's force [N] or torque [N m]
 MAX_SIGNAL_HZ = 500.0     # Nyquist at the 1 kHz haptic rate
 
@@ -174,6 +174,9 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
     name, path = t.string("name", None), _path(t, "path", base)
     if name and path:
         raise t.error("path", "give either name or path, not both")
+    if name and name not in shipped_worlds():
+        raise t.error("name", f"no shipped world {name!r} (shipped: "
+                      f"{', '.join(shipped_worlds())}; or give path = \"world.toml\")")
     out["world"] = path or name or "thesis-course"
     t.finish()
 

@@ -118,9 +118,9 @@ def _show(args) -> int:
     matplotlib.use("Agg")
     from app.teleop.world_plot import draw_world
 
-    out = Path(args.out)
-    if str(args.out).strip() and not out.suffix:
-        out = out.with_suffix(".png")  # what matplotlib would write; reported as written
+    out = args.out
+    if out.strip() and not Path(out).suffix:
+        out += ".png"  # what matplotlib would write; reported as written
     out = check_output_file(out, "--out", IMAGE_SUFFIXES)
     spec = load_world(args.file)
     pose = _pose(spec, args.pose) if args.pose else None
