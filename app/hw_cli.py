@@ -1,12 +1,18 @@
 """`haptic-teleop hw ...`: tools for the real device (six MightyZap 12Lf, one RFT80-6A01).
 
-    hw scan --actuators PORT [--baud N] [--ids 0-253] [--json]
-        ID, position [counts] and voltage [V] of every actuator that answers.
+    hw scan --actuators PORT [--baud N] [--ids 0-253] [--echo auto|on|off] [--json]
+        ID, position [counts] and voltage [V] of every actuator that answers, and the
+        control rate the bus allows with them (baud, gaps, turnaround).
+    hw doctor --actuators PORT --ft PORT [--ids 1-6] [--calibration FILE] [--json]
+        The bring-up report: ports, echo, each actuator, the sensor, bus timing, the
+        calibration; one ok/warn/fail line each with its fix (`app.hw_doctor`).
     hw sensor --ft PORT [--baud N] [--samples N] [--json]
         The sensor's model name, serial number, firmware, settings and a few readings.
-    hw emulate [--plant mujoco|servo] [--ids 1-6] [--device-file TOML]
+    hw emulate [--plant mujoco|servo] [--ids 1-6] [--echo] [--min-gap-ms MS] [--device-file TOML]
         Start the MightyZap-bus and RFT80 emulators on pseudo-terminals, print their
         paths, run until Ctrl-C (point `--actuators` / `--ft` of other commands at them).
+        --echo: the bus echoes every byte (an RS-485 adapter that hears itself);
+        --min-gap-ms: a strict bus that drops packets sent sooner after the last one.
     hw calibrate --actuators PORT --out FILE [--ids 1-6] [--device-file TOML]
         Drive all legs together to the short, then the long stroke end (the platform
         moves straight down, then up: keep hands off), read the counts at each end,
@@ -26,6 +32,10 @@ Calibration file (TOML; read back by `app.hw_calibration.read_calibration`):
     length_min = 0.224535          # pin-to-pin length at counts_min [m]
     length_max = 0.315035          # pin-to-pin length at counts_max [m]
 
+Every bus command takes `--echo auto|on|off` (default auto: detected at open) and
+the timing profile `--write-gap-ms`, `--read-gap-ms`, `--turnaround-ms` (default the
+manual's 5 ms, 10 ms and 1 ms).
+
 The lengths are the device description's stroke ends (mid-stroke length ∓ stroke/2);
 counts <-> length is linear between the two points. A device failure (no reply, a
 vanished port) prints one line and exits 1; bad input (a missing port) exits 2.
@@ -41,9 +51,11 @@ import threading
 import time
 
 from app.device_cli import add_device_file_option, load_description
+from app.devices.factory import add_bus_options, hardware_config
 from app.errors import InputError
 from app.hw_calibration import write_calibration
 from drivers import ir_protocol as ir
+from drivers.bus_timing import CycleSpec, cycle_timing
 from drivers.calibration import LegCalibration
 from drivers.errors import DriverError
 from drivers.mightyzap import MightyZapBus
@@ -52,7 +64,7 @@ from drivers.rft import RftSensor
 
 
 def register(sub) -> None:
-    p = sub.add_parser("hw", help="real-device tools: scan, sensor, emulate, calibrate")
+    p = sub.add_parser("hw", help="real-device tools: scan, doctor, sensor, emulate, calibrate")
     hw = p.add_subparsers(dest="hw_command", metavar="ACTION", required=True)
 
     s = hw.add_parser("scan", help="list the MightyZap actuators on a bus")
@@ -73,6 +85,10 @@ def register(sub) -> None:
     s.add_argument("--ids", type=_id_list, default=_id_list("1-6"), help="actuator IDs")
     s.add_argument("--wire-time", action="store_true",
                    help="delay each packet by its time on a real wire at the baud rate")
+    s.add_argument("--echo", action="store_true",
+                   help="echo every byte back, as an RS-485 adapter that hears itself")
+    s.add_argument("--min-gap-ms", type=float, default=0.0, metavar="MS",
+                   help="strict bus: drop a packet sent sooner than this after the last")
     add_device_file_option(s)
     s.set_defaults(func=_emulate)
 
@@ -85,6 +101,10 @@ def register(sub) -> None:
     add_device_file_option(s)
     s.set_defaults(func=_calibrate)
 
+    from app import hw_doctor
+
+    hw_doctor.register(hw)
+
 
 def _bus_options(p: argparse.ArgumentParser, ids: str) -> None:
     p.add_argument("--actuators", required=True, metavar="PORT", help="RS-485 serial port")
@@ -92,6 +112,24 @@ def _bus_options(p: argparse.ArgumentParser, ids: str) -> None:
     p.add_argument("--ids", type=_id_list, default=_id_list(ids), help=f"IDs (default {ids})")
     p.add_argument("--timeout", type=float, default=0.02, metavar="S",
                    help="reply timeout per request [s]")
+    add_bus_options(p)
+
+
+def open_bus(args, timeout_s: float, retries: int) -> MightyZapBus:
+    """The bus the `_bus_options` name: port, baud, echo and timing profile."""
+    if not 0 < timeout_s <= 10:
+        raise InputError(f"--timeout {timeout_s:g}: must be in (0, 10] s")
+    config = hardware_config(args.baud, args.echo, args.write_gap_ms, args.read_gap_ms,
+                             args.turnaround_ms)
+    return MightyZapBus(args.actuators, args.baud, timeout_s=timeout_s, retries=retries,
+                        echo=args.echo, profile=config.profile)
+
+
+def control_rate(bus: MightyZapBus, n_actuators: int):
+    """The hardware backend's cycle (goal positions and currents, a load each) on `bus`."""
+    return cycle_timing(bus.port.baud, spec=CycleSpec(n_actuators=n_actuators,
+                                                      write_goal_current=True,
+                                                      profile=bus.profile))
 
 
 def _positive_int(text: str) -> int:
@@ -121,7 +159,7 @@ def _device_failure(exc: DriverError) -> int:
 
 
 def _scan(args) -> int:
-    bus = MightyZapBus(args.actuators, args.baud, timeout_s=args.timeout, retries=0)
+    bus = open_bus(args, args.timeout, retries=0)
     try:
         rows = []
         for device_id in bus.scan(args.ids):
@@ -133,15 +171,25 @@ def _scan(args) -> int:
         return _device_failure(exc)
     finally:
         bus.close()
+    cycle = control_rate(bus, max(len(rows), 1))
+    p = bus.profile
     if args.json:
-        print(json.dumps({"port": args.actuators, "baud": args.baud, "actuators": rows}))
+        print(json.dumps({"port": args.actuators, "baud": args.baud, "echo": bus.echo_on,
+                          "actuators": rows, "cycle_ms": round(cycle.cycle_s * 1e3, 2),
+                          "rate_hz": round(cycle.max_rate_hz, 2),
+                          "write_gap_ms": p.write_gap_s * 1e3, "read_gap_ms": p.read_gap_s * 1e3,
+                          "turnaround_ms": p.turnaround_s * 1e3}))
         return 0
-    print(f"{len(rows)} actuator(s) on {args.actuators} at {args.baud} bps")
+    echo = "echo on" if bus.echo_on else "no echo"
+    print(f"{len(rows)} actuator(s) on {args.actuators} at {args.baud} bps ({echo})")
     if rows:
         print(f"{'ID':>4} {'position':>9} {'voltage':>8}  errors")
     for r in rows:
         errors = ", ".join(k for k in ("overload", "voltage_error") if r[k]) or "-"
         print(f"{r['id']:>4} {r['position']:>9} {r['voltage']:>7.1f}V  {errors}")
+    print(f"control rate with {max(len(rows), 1)}: {cycle.max_rate_hz:.1f} Hz "
+          f"({cycle.cycle_s * 1e3:.1f} ms a cycle; gaps {p.write_gap_s * 1e3:g} ms after a "
+          f"write, {p.read_gap_s * 1e3:g} ms after a read, turnaround {p.turnaround_s * 1e3:g} ms)")
     return 0
 
 
@@ -179,18 +227,24 @@ def _emulate(args, stop: threading.Event | None = None) -> int:
     from drivers.emulators.plant import ServoPlant
 
     desc = load_description(args.device_file)
+    if not 0.0 <= args.min_gap_ms <= 1000.0:
+        raise InputError(f"--min-gap-ms {args.min_gap_ms:g}: must be in 0..1000")
+    bus = dict(wire_time=args.wire_time, echo=args.echo, min_gap_s=args.min_gap_ms / 1e3)
     if args.plant == "mujoco":
-        hw = EmulatedHardware.for_device(desc, ids=args.ids, wire_time=args.wire_time)
+        hw = EmulatedHardware.for_device(desc, ids=args.ids, **bus)
     else:
         act = desc.actuator
         truths = [LegCalibration.nominal(leg, i, act.min_length, act.max_length)
                   for leg, i in enumerate(args.ids)]
         hw = EmulatedHardware(ServoPlant(len(args.ids), act.min_length, act.max_length),
-                              ids=args.ids, truths=truths, wire_time=args.wire_time)
+                              ids=args.ids, truths=truths, **bus)
     stop = stop or threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     with hw:
-        print(f"actuators {hw.actuator_port} (MightyZap IDs {_ranges(args.ids)}, 57600 bps)")
+        extras = "".join([", echoing" if args.echo else "",
+                          f", min gap {args.min_gap_ms:g} ms" if args.min_gap_ms else ""])
+        print(f"actuators {hw.actuator_port} (MightyZap IDs {_ranges(args.ids)}, 57600 bps"
+              f"{extras})")
         print(f"sensor    {hw.sensor_port} (RFT80-6A01, 115200 bps)")
         print("emulating; Ctrl-C to stop", flush=True)
         try:
@@ -216,7 +270,7 @@ def _calibrate(args) -> int:
         raise InputError(f"--current {args.current}: must be 100..1600 mA")
     if len(args.ids) != 6:
         raise InputError(f"--ids: a Stewart device has 6 actuators, got {len(args.ids)}")
-    bus = MightyZapBus(args.actuators, args.baud, timeout_s=max(args.timeout, 0.05), retries=2)
+    bus = open_bus(args, max(args.timeout, 0.05), retries=2)
     try:
         for device_id in args.ids:
             bus.ping(device_id)

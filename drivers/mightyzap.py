@@ -200,6 +200,13 @@ class MightyZapBus:
     def ping(self, device_id: int) -> ActuatorStatus:
         return self.echo(device_id)
 
+    def timed_ping(self, device_id: int) -> float:
+        """Round trip [s] of one echo, request out to reply in (the gap before it excluded)."""
+        self._wait_quiet()
+        t0 = time.perf_counter()
+        self.echo(device_id)
+        return time.perf_counter() - t0
+
     def scan(self, ids: Iterable[int]) -> list[int]:
         """The IDs among `ids` that answer an echo (each absent one costs the timeout)."""
         found = []
@@ -300,8 +307,9 @@ class MightyZapBus:
     def _quiet_for(self, gap_s: float) -> None:
         self._quiet_until = time.monotonic() + gap_s
 
-    def _send(self, packet: bytes) -> None:
-        """Write a packet; with echo on, read it back and check it."""
+    def _send(self, packet: bytes, retryable: bool = False) -> None:
+        """Write a packet; with echo on, read it back and check it. A missing echo is a
+        `DriverTimeout` if `retryable` (the request is sent again), else a bus error."""
         self.port.write(packet)
         if not self.echo_on:
             return
@@ -312,6 +320,8 @@ class MightyZapBus:
             if not chunk:
                 break
             heard += chunk
+        if not heard and retryable:
+            raise DriverTimeout("no echo of the request")
         if heard != packet:
             got = f"read back {heard.hex(' ')}" if heard else \
                 f"nothing came back within {self.timeout_s * 1e3:.0f} ms"
@@ -330,17 +340,20 @@ class MightyZapBus:
         for _ in range(attempts):
             self._wait_quiet()
             self.port.discard_input()  # a late reply to an earlier request
+            reason = f"no reply within {self.timeout_s * 1e3:.0f} ms"
             try:
-                self._send(packet)
+                self._send(packet, retryable=True)
                 frame = self._read_reply(device_id, n_data, what)
             except DriverChecksumError as exc:
                 error, reason = DriverChecksumError, f"corrupt reply ({exc})"
                 continue
+            except DriverTimeout as exc:  # no echo: like no reply
+                frame, reason = None, f"{exc} within {self.timeout_s * 1e3:.0f} ms"
             finally:
                 self._quiet_for(gap)
             if frame is None:
                 self.lost_replies += 1
-                error, reason = DriverTimeout, f"no reply within {self.timeout_s * 1e3:.0f} ms"
+                error = DriverTimeout
                 continue
             self.last_error[device_id] = frame.code
             return frame

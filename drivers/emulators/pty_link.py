@@ -10,6 +10,10 @@ implement `on_tick` (periodic output, e.g. a sensor stream); they answer with
 - `faults.corrupt_next(n, device_id)`: the next n replies get a wrong checksum;
 - `faults.delay_s`: every reply goes out this much later;
 - `vanish()`: the pty closes under the driver, like an unplugged adapter.
+
+A pty has no wire, but it keeps the termios speed the driver opened it at:
+bytes sent at a speed other than the emulator's `baud` are dropped (counted
+in `misframed`), as a UART at the wrong baud rate sees only framing errors.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import os
 import select
+import termios
 import threading
 import time
 import tty
@@ -64,6 +69,10 @@ class FaultInjector:
         return None
 
 
+_SPEEDS = {getattr(termios, f"B{bps}"): bps for bps in (
+    9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600) if hasattr(termios, f"B{bps}")}
+
+
 class PtyEmulator:
     """Base of the emulators: a pty served by a thread. Use as a context manager."""
 
@@ -74,6 +83,7 @@ class PtyEmulator:
         self.baud = baud
         self.wire_time = wire_time  # sleep for the bytes' time on a real wire
         self.faults = FaultInjector()
+        self.misframed = 0  # reads dropped: sent at another baud rate
         self.error: BaseException | None = None
         self._master, self._slave = os.openpty()
         tty.setraw(self._slave)  # no echo, no line editing before the driver opens it
@@ -158,12 +168,19 @@ class PtyEmulator:
                     data = os.read(self._master, 4096)
                     if self.wire_time:
                         time.sleep(len(data) * 10 / self.baud)
+                    if self._driver_bps() not in (None, self.baud):
+                        self.misframed += 1
+                        continue
                     self.on_bytes(data)
         except OSError as exc:
             if not self._stop.is_set():
                 self.error = exc
         except Exception as exc:  # noqa: BLE001 - kept for the tests and `hw emulate`
             self.error = exc
+
+    def _driver_bps(self) -> int | None:
+        """The speed the driver set on its end [bps], None if not a standard one."""
+        return _SPEEDS.get(termios.tcgetattr(self._master)[5])
 
     def _close_fds(self) -> None:
         if self._closed:

@@ -56,6 +56,42 @@ def test_scan_lists_id_position_voltage(hw, capsys):
     assert code == 0 and "2 actuator(s)" in out and "12.0V" in out
 
 
+@pytest.mark.parametrize("echo", ["auto", "on"])
+def test_scan_on_an_echoing_bus_finds_exactly_the_ids_with_their_positions(capsys, echo):
+    plant = ServoPlant(6, ACT.min_length, ACT.max_length)
+    with EmulatedHardware(plant, truths=TRUTHS, echo=True) as hw:
+        code, out, err = run(["hw", "scan", "--actuators", hw.actuator_port, "--ids", "0-9",
+                              "--echo", echo, "--timeout", "0.1", "--json"], capsys)
+    assert code == 0, err
+    report = json.loads(out)
+    assert report["echo"] is True
+    assert [a["id"] for a in report["actuators"]] == [1, 2, 3, 4, 5, 6]
+    assert [a["position"] for a in report["actuators"]] == \
+        [t.counts(ACT.mid_stroke_length) for t in TRUTHS]
+    assert not any(a["overload"] or a["voltage_error"] for a in report["actuators"])
+
+
+def test_scan_prints_the_control_rate_of_the_gap_profile(hw, capsys):
+    code, out, _ = run(["hw", "scan", "--actuators", hw.actuator_port, "--ids", "1-6",
+                        "--timeout", "0.2"], capsys)
+    assert code == 0 and "control rate with 6: 9.6 Hz" in out and "no echo" in out
+    code, out, _ = run(["hw", "scan", "--actuators", hw.actuator_port, "--ids", "1-6",
+                        "--timeout", "0.2", "--write-gap-ms", "0", "--read-gap-ms", "0",
+                        "--json"], capsys)
+    assert json.loads(out)["rate_hz"] == pytest.approx(29.3, abs=0.1)
+    code, _, err = run(["hw", "scan", "--actuators", hw.actuator_port, "--read-gap-ms",
+                        "5000"], capsys)
+    assert code == 2 and "read_gap_ms 5000" in err
+
+
+def test_an_echo_off_scan_of_an_echoing_bus_fails_with_the_fix(capsys):
+    plant = ServoPlant(6, ACT.min_length, ACT.max_length)
+    with EmulatedHardware(plant, truths=TRUTHS, echo=True) as hw:
+        code, _, err = run(["hw", "scan", "--actuators", hw.actuator_port, "--ids", "1-3",
+                            "--echo", "off", "--timeout", "0.1"], capsys)
+    assert code == 1 and "--echo on" in err and err.count("\n") == 1
+
+
 def test_sensor_prints_identity_and_readings(hw, capsys):
     code, out, _ = run(["hw", "sensor", "--ft", hw.sensor_port, "--samples", "2", "--json"],
                        capsys)

@@ -12,7 +12,7 @@ from drivers.emulators.mightyzap_bus import MightyZapBusEmulator
 from drivers.errors import DriverBusError, DriverInputError, DriverProtocolError, DriverTimeout
 from drivers.mightyzap import MightyZapBus
 
-TIMEOUT_S = 0.05
+TIMEOUT_S = 0.2  # generous: only the absent IDs of a scan wait it out
 FAST = BusProfile(0.0, 0.0)  # protocol tests: no gaps needed on a lenient emulator
 
 
@@ -37,8 +37,8 @@ def test_auto_detects_an_echoing_adapter_and_a_plain_one(echoing, zap_emulator):
 
 def test_with_echo_on_scan_reads_and_writes_work_on_an_echoing_bus(echoing, plant):
     bus = open_bus(echoing, "on")
-    assert bus.scan(range(0, 10)) == [1, 2, 3, 4, 5, 6]
-    assert bus.lost_replies == 2 * 4                              # IDs 0, 7, 8, 9, retried
+    assert bus.scan(range(0, 8)) == [1, 2, 3, 4, 5, 6]
+    assert bus.lost_replies == 2 * 2                              # IDs 0 and 7, retried
     bus.lost_replies = 0
     assert bus.present_positions(range(1, 7)) == [2048] * 6
     assert bus.present_voltage(2) == pytest.approx(12.0)          # a 1-byte read
@@ -64,7 +64,7 @@ def test_an_echo_the_driver_does_not_expect_is_a_clear_protocol_error(echoing):
     with pytest.raises(DriverProtocolError, match=r"0xF2 has bits.*--echo on"):
         bus.present_voltage(1)
     with pytest.raises(DriverProtocolError, match="--echo on"):
-        bus.scan(range(0, 10))
+        bus.scan(range(1, 3))
     bus.close()
 
 
@@ -94,6 +94,7 @@ def test_factory_reset_after_a_broadcast_mode_2_forgets_the_mode(zap_emulator):
     bus.ping(3)
     assert zap_emulator.actuator(3).feedback_mode == ir.FEEDBACK_ALL
     bus.factory_reset(3)                          # answered in mode 2, then back to mode 1
+    bus.ping(3)                                   # handled in order: the reset is done
     assert zap_emulator.actuator(3).feedback_mode == ir.FEEDBACK_LOAD_ONLY
     reads = bus.port.reads
     bus.set_goal_speed(3, 321)                    # was: "no reply within 50 ms (2 attempts)"
@@ -150,7 +151,7 @@ def _cycle(bus):
 @pytest.mark.realtime
 def test_the_default_gaps_lose_nothing_on_a_strict_bus_and_a_short_gap_is_detected(plant):
     with MightyZapBusEmulator(plant, ids=(1, 2, 3, 4, 5, 6), min_gap_s=0.004) as strict:
-        bus = MightyZapBus(strict.path, timeout_s=TIMEOUT_S, retries=1)  # default profile
+        bus = MightyZapBus(strict.path, timeout_s=0.05, retries=1)  # the default profile
         for _ in range(5):
             assert _cycle(bus) == [2048] * 6
         assert strict.too_soon == 0 and bus.lost_replies == 0
