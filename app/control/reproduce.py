@@ -34,7 +34,7 @@ import numpy as np
 from app.control import reaching_laws as rl
 from app.control.metrics import json_safe, onsets_of, tracking_metrics
 from app.control.tracking import AXES, TrackingResult, eq38, run_tracking
-from app.errors import HapticTeleopError
+from app.errors import HapticTeleopError, Interrupted
 
 FIG5_PARAMS = {"k1": 3.0, "k2": 4.0, "w1": 0.8, "w2": 1.5, "r": 1.5, "epsilon": 0.1,
                "eta": 0.1, "c": 0.2}
@@ -146,6 +146,7 @@ class TableSettings:
     disturbance: bool | None = None  # None: the table's own (on for 2, 4; off for 6, 8)
     leg_noise_counts: float = 0.0    # encoder noise std [counts]
     sensitivity: bool = True         # table2/4: rerun Proposed FTC to explain its excess
+    plots: bool = True               # write the PNG figures
 
     @property
     def nominal_model(self) -> str:
@@ -261,7 +262,9 @@ def reproduce_table(table: str, out: Path, settings: TableSettings | None = None
             try:
                 r = run_table_controller(name, settings, gains=gains,
                                          disturbance=spec.disturbance, progress=report)
-            except HapticTeleopError as exc:
+            except Interrupted:
+                raise
+            except HapticTeleopError as exc:  # the run diverged: FK, a singular Jacobian
                 if progress is not None:
                     progress(label, settings.duration, settings.duration)
                 summaries[DISPLAY_NAMES[name]] = failed_summary(
@@ -295,7 +298,7 @@ def reproduce_table(table: str, out: Path, settings: TableSettings | None = None
     files = [out / f"{table}.json", out / f"{table}.md"]
     if blocks:
         files.append(write_timeseries(out, table, blocks))
-    if results:
+    if results and settings.plots:
         files += reproduce_plots.plot_table(out, table, results)
     log("wrote " + ", ".join(str(f) for f in files))
     return doc
