@@ -15,7 +15,9 @@ Format (TOML), one `[[actuator]]` table per leg in thesis order:
     length_max = 0.315035              # pin-to-pin leg length at counts_max [m]
 
 Counts <-> length is linear between the two points
-(`drivers.calibration.LegCalibration`).
+(`drivers.calibration.LegCalibration`). IDs are 0..253, counts 0..4095 and
+lengths metres (a length in millimetres is named as such); given the device's
+stroke ends, every length must lie within `STROKE_SLACK_M` of them.
 """
 
 from __future__ import annotations
@@ -23,12 +25,16 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from app.config import load_toml
+from app.config import Table, load_toml
 from app.errors import InputError
 from drivers.calibration import LegCalibration
 from drivers.errors import DriverInputError
+from drivers.ir_protocol import MAX_ID
+from drivers.mightyzap_model import MAX_POSITION
 
 FORMAT = "haptic-teleop/actuator-calibration/1"
+LENGTH_RANGE_M = (0.01, 2.0)  # any pin-to-pin leg length of a desktop Stewart platform [m]
+STROKE_SLACK_M = 0.005        # measured ends vs the description's stroke ends [m]
 
 
 def write_calibration(path: str | Path, legs: Sequence[LegCalibration], device: str,
@@ -45,20 +51,25 @@ def write_calibration(path: str | Path, legs: Sequence[LegCalibration], device: 
         raise InputError(f"{path}: cannot write calibration ({exc.strerror})") from None
 
 
-def read_calibration(path: str | Path) -> tuple[LegCalibration, ...]:
-    """The legs of a calibration file, in thesis order; any problem is an `InputError`."""
+def read_calibration(path: str | Path, stroke_m: tuple[float, float] | None = None
+                     ) -> tuple[LegCalibration, ...]:
+    """The legs of a calibration file, in thesis order; any problem is an `InputError`.
+
+    `stroke_m`: the device's (min, max) pin-to-pin leg lengths [m] the file must match."""
     doc = load_toml(path)
     doc.string("format", choices=(FORMAT,))
     doc.string("device", "")
     doc.string("port", "")
     legs = []
     for table in doc.tables("actuator"):
-        leg = table.integer("leg", min=1)
+        leg = table.integer("leg", min=1, max=6)
         try:
             cal = LegCalibration(
-                leg - 1, table.integer("id", min=0), table.integer("counts_min", min=0),
-                table.integer("counts_max", min=0), table.number("length_min", positive=True),
-                table.number("length_max", positive=True))
+                leg - 1, table.integer("id", min=0, max=MAX_ID),
+                table.integer("counts_min", min=0, max=MAX_POSITION),
+                table.integer("counts_max", min=0, max=MAX_POSITION),
+                _length(table, "length_min", stroke_m and stroke_m[0]),
+                _length(table, "length_max", stroke_m and stroke_m[1]))
         except DriverInputError as exc:
             raise table.error(None, str(exc)) from None
         table.finish()
@@ -70,6 +81,22 @@ def read_calibration(path: str | Path) -> tuple[LegCalibration, ...]:
     if len({c.device_id for c in legs}) != len(legs):
         raise InputError(f"{path}: two actuators share an ID")
     return tuple(sorted(legs, key=lambda c: c.leg))
+
+
+def _length(table: Table, key: str, expected_m: float | None) -> float:
+    """A leg length [m]: in the physical range, not millimetres, near the device's end."""
+    lo, hi = LENGTH_RANGE_M
+    value = table.raw(key)
+    if isinstance(value, int | float) and not isinstance(value, bool) \
+            and lo <= value / 1000 <= hi:
+        raise table.error(key, f"{value} looks like millimetres; lengths are metres "
+                               f"(write {value / 1000:g})")
+    length = table.number(key, min=lo, max=hi, unit="m")
+    if expected_m is not None and abs(length - expected_m) > STROKE_SLACK_M:
+        raise table.error(key, f"{length:g} m is not this device's stroke end {expected_m:g} m "
+                               f"(within {STROKE_SLACK_M * 1e3:g} mm): a file for another "
+                               "device? run `hw calibrate` for this one")
+    return length
 
 
 def _quote(text: str) -> str:

@@ -32,6 +32,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import serial
 
+from app.device_cli import add_device_file_option, load_description
 from app.devices.factory import add_bus_options, hardware_config
 from app.errors import InputError
 from app.hw_calibration import read_calibration
@@ -83,6 +84,7 @@ def register(hw) -> None:
                    help="reply timeout per request [s] (default 0.05)")
     s.add_argument("--json", action="store_true", help="print JSON instead of lines")
     add_bus_options(s)
+    add_device_file_option(s)
     s.set_defaults(func=_doctor)
 
 
@@ -97,7 +99,9 @@ def _doctor(args) -> int:
                          f"({', '.join(map(str, sorted(rp.BAUD_TO_PARAM)))})")
     config = hardware_config(args.baud, args.echo, args.write_gap_ms, args.read_gap_ms,
                              args.turnaround_ms)
-    calibration = read_calibration(args.calibration) if args.calibration else None
+    act = load_description(args.device_file).actuator
+    calibration = read_calibration(args.calibration, (act.min_length, act.max_length)) \
+        if args.calibration else None
     checks: list[Check] = []
     figures: dict = {}
     if _port(checks, "actuator port", args.actuators):

@@ -46,7 +46,7 @@ def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,
     from app.devices.hardware import HardwareDevice
 
     config = hardware_config(baud, echo, write_gap_ms, read_gap_ms, turnaround_ms)
-    legs = _calibration(calibration)
+    legs = _calibration(calibration, desc)
     if kind == "emulated":
         from app.devices.emulated import EmulatedHardwareDevice
 
@@ -75,12 +75,13 @@ def hardware_config(baud: int = DEFAULT_BAUD, echo: str = "auto",
                           **{k: v / 1e3 for k, v in given.items() if v is not None})
 
 
-def _calibration(path: str | Path | None):
+def _calibration(path: str | Path | None, desc: DeviceDescription):
     if path is None:
         return None
     from app.hw_calibration import read_calibration
 
-    legs = read_calibration(path)
+    act = desc.actuator
+    legs = read_calibration(path, (act.min_length, act.max_length))
     if len(legs) != 6:
         raise InputError(f"{path}: {len(legs)} actuators; a Stewart device has 6")
     return legs

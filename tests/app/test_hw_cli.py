@@ -160,3 +160,49 @@ def test_emulate_prints_ports_and_stops_on_ctrl_c():
     finally:
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=10) == 0
+
+
+GOOD_LEG = {"leg": 1, "id": 1, "counts_min": 5, "counts_max": 4090,
+            "length_min": ACT.min_length, "length_max": ACT.max_length}
+
+
+def _calibration_text(**changes) -> str:
+    lines = ['format = "haptic-teleop/actuator-calibration/1"']
+    for leg in range(1, 7):
+        values = {**GOOD_LEG, "leg": leg, "id": leg, **(changes if leg == 2 else {})}
+        lines += ["[[actuator]]"] + [f"{k} = {v}" for k, v in values.items()]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("content, words", [
+    (_calibration_text(id=300), ["actuator[1].id", "300", "[0, 253]"]),
+    (_calibration_text(length_min=224.5), ["actuator[1]", "length_min", "224.5",
+                                            "millimetres", "0.2245"]),
+    (_calibration_text(length_max=315.0), ["length_max", "315", "millimetres"]),
+    (_calibration_text(length_min=5.0), ["length_min", "5"]),
+    (_calibration_text(counts_max=5000), ["counts_max", "5000", "4095]"]),
+    (_calibration_text(length_min=0.1, length_max=0.2), ["length_min", "0.1", "stroke end"]),
+    (_calibration_text().encode("utf-8").replace(b"format", b"f\xe9rmat"), ["not UTF-8"]),
+], ids=["id-300", "mm-min", "mm-max", "5-m", "counts-5000", "other-device", "latin-1"])
+def test_bad_calibration_files_give_one_line_and_exit_2(tmp_path, capsys, content, words):
+    path = tmp_path / "cal.toml"
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content)
+    code, out, err = run(["hw", "doctor", "--actuators", "/dev/null", "--ft", "/dev/null",
+                          "--calibration", str(path)], capsys)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and "Traceback" not in err and str(path) in err
+    for word in words:
+        assert word in err, err
+    with pytest.raises(InputError):
+        read_calibration(path, (ACT.min_length, ACT.max_length))
+
+
+def test_a_good_calibration_file_reads_back(tmp_path):
+    path = tmp_path / "cal.toml"
+    path.write_text(_calibration_text())
+    legs = read_calibration(path, (ACT.min_length, ACT.max_length))
+    assert [c.device_id for c in legs] == [1, 2, 3, 4, 5, 6]
+    assert legs[1].length_m(5) == pytest.approx(ACT.min_length)
