@@ -281,6 +281,11 @@ def _unit_samples(method: str, count: int, dims: int, rng: np.random.Generator) 
     return (strata + rng.random((count, dims))) / count
 
 
+def _round(x) -> float:
+    """Plain float, 6 decimals: the value a draw's key hashes (same in every process)."""
+    return round(float(x), 6)
+
+
 def _pick(levels, u: float):
     if isinstance(levels, Range):
         return levels.at(u)
@@ -303,15 +308,16 @@ def draws(spec: DrawPlan) -> list[dict]:
     out = []
     for row in u:
         d = {k: _pick(spec.plant[k], row[i]) for i, k in enumerate(plant_names)}
+        d = {k: v if isinstance(v, bool) else _round(v) for k, v in d.items()}
         d["seed"] = int(_pick(spec.seeds, row[len(plant_names)]))
         r = row[len(plant_names) + 1:]
         if fd:
             n = fd.legs[0] + min(int(r[0] * (fd.legs[1] - fd.legs[0] + 1)),
                                  fd.legs[1] - fd.legs[0])
             legs = tuple(sorted(int(x) + 1 for x in rng.permutation(6)[:n]))
-            d["faults"] = FaultDraw(legs, tuple(round(fd.rho.at(x), 6) for x in r[2:2 + n]),
-                                    tuple(round(fd.bias.at(x), 6) for x in r[8:8 + n]),
-                                    round(fd.onset.at(r[1]), 6))
+            d["faults"] = FaultDraw(legs, tuple(_round(fd.rho.at(x)) for x in r[2:2 + n]),
+                                    tuple(_round(fd.bias.at(x)) for x in r[8:8 + n]),
+                                    _round(fd.onset.at(r[1])))
         else:
             d["faults"] = _pick(spec.faults, r[0])
         out.append(d)
