@@ -15,13 +15,13 @@ The outside baselines (app/control/baselines.py) share the preset. Their gains
 were chosen to match the linear part of the thesis's controller near e = 0, so
 the comparison isolates what the sliding mode and the observer add:
 computed-torque Kp = k2 (2000, 400) and Kd = k2 lambda2 + (q/p)/lambda2 (85 -> 90,
-53); super-twisting on sigma = e_dot + c e with c = 1/lambda2 = 50 (the thesis
-surface's slope), k2 = 1.1 L and k1 = 1.5 sqrt(L) (the usual rule for a
+53). Super-twisting: k2 = 1.1 L and k1 = 1.5 sqrt(L) = 58 (the usual rule for a
 disturbance rate |d/dt x3| <= L) with L = 1500 rad/s^3, the 99th percentile of the
 true x3's rate on roll and pitch after the `simulation` faults (Proposed FTC on
-the bare plant); k1 raised from the rule's 58 to 70 because with the 5 ms
-velocity filter the rule's value sits at the stability edge (k1 = 40 diverges).
-The baselines keep these gains in the experiment presets (only their velocity
+the bare plant); surface sigma = e_dot + c e with c = 20 1/s: the thesis
+surface's slope 1/lambda2 = 50 turns the 20 mm start offset into sigma(0) = 1 m/s,
+whose first reaction passes the safety's 0.5 m/s platform-speed limit. The
+baselines keep these gains in the experiment presets (only their velocity
 filter follows mu there).
 
 One `Gains` value holds every controller's parameters; each controller reads the
@@ -84,8 +84,8 @@ class Gains:
     # outside baselines (app/control/baselines.py; choice in the module docstring)
     ct_kp: float = 2000.0   # computed-torque stiffness [1/s^2]
     ct_kd: float = 90.0     # computed-torque damping [1/s]
-    sta_c: float = 50.0     # super-twisting surface sigma = e_dot + c e [1/s]
-    sta_k1: float = 70.0    # super-twisting k1 |sigma|^(1/2) sgn(sigma) [(units/s^2)/sqrt(units/s)]
+    sta_c: float = 20.0     # super-twisting surface sigma = e_dot + c e [1/s]
+    sta_k1: float = 58.0    # super-twisting k1 |sigma|^(1/2) sgn(sigma) [(units/s^2)/sqrt(units/s)]
     sta_k2: float = 1650.0  # super-twisting integral of k2 sgn(sigma) [units/s^3]
 
     def __post_init__(self) -> None:

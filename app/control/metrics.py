@@ -139,7 +139,12 @@ def tracking_metrics(result: TrackingResult, fault_onsets: tuple[float, ...] = (
 def signal_metrics(t: np.ndarray, tau_command: np.ndarray, s: np.ndarray, x3_hat: np.ndarray,
                    fault_onsets: tuple[float, ...] = ()) -> dict:
     """`tracking_metrics` from the sampled signals: t (n,) [s], tau_command (n, 6) [N],
-    s (n, 6), x3_hat (n, 6)."""
+    s (n, 6), x3_hat (n, 6). Samples whose s or x3_hat is not finite (no controller
+    ran: the safety supervisor had tripped) are left out."""
+    s, x3_hat = np.asarray(s, dtype=float), np.asarray(x3_hat, dtype=float)
+    ran = np.isfinite(s).all(axis=1) & np.isfinite(x3_hat).all(axis=1)
+    if not ran.all():
+        t, tau_command, s, x3_hat = (np.asarray(a)[ran] for a in (t, tau_command, s, x3_hat))
     if len(t) == 0:
         return dict.fromkeys(METRIC_KEYS, 0.0)
     return {

@@ -195,11 +195,12 @@ def run_table_controller(name: str, settings: TableSettings, desc=None, gains: s
 
 
 def outcome(result: TrackingResult) -> str:
-    """"ok", or "lost track: ..." when a peak error passes LOST_TRACK; saturation noted."""
+    """The run's own outcome ("ok" or the safe stop), else "lost track: ..." when a peak
+    error passes LOST_TRACK; saturation noted."""
     peak = np.abs(result.error).max(axis=0)
     over = np.flatnonzero(peak > LOST_TRACK)
-    text = "ok" if not over.size else "lost track: peak error " + ", ".join(
-        f"{AXES[i]} {peak[i]:.3g}" for i in over)
+    text = result.outcome if result.outcome != "ok" or not over.size else \
+        "lost track: peak error " + ", ".join(f"{AXES[i]} {peak[i]:.3g}" for i in over)
     sat = int(result.saturated.sum())
     return text if not sat else f"{text}; a leg saturated on {sat} ticks"
 

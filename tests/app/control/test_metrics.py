@@ -98,3 +98,16 @@ def test_tracking_metrics_has_all_keys_from_a_result():
     assert m["reaching_time_s"] == pytest.approx(math.log(100) / 20, abs=dt)
     assert m["eso_peak"] == 4.0
     assert tracking_metrics(r)["eso_peak"] == 0.0
+
+
+def test_samples_after_a_safe_stop_are_left_out():
+    from app.control.metrics import signal_metrics
+
+    t = np.arange(1000) * 1e-3
+    tau = np.where(np.arange(1000) % 2 == 0, 1.0, -1.0)[:, None] * np.ones((1, 6))
+    s = 0.01 * np.exp(-20 * t)[:, None] * np.ones((1, 6))
+    x3 = np.zeros((1000, 6))
+    s[600:], x3[600:], tau[600:] = np.nan, np.nan, 0.0   # tripped at 0.6 s: forces off
+    m = signal_metrics(t, tau, s, x3)
+    assert m["chattering_n_per_s"] == pytest.approx(2.0 / 1e-3)
+    assert m["max_tau_n"] == 1.0 and math.isfinite(m["reaching_time_s"])
