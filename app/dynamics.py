@@ -15,18 +15,40 @@ uncertainty the observers absorb (spec Section 1).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
-from app.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation
+from app.core import dynamics as kernels
 
 GRAVITY = 9.81  # [m/s^2]
 
 
-def _skew(v) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+@dataclass(frozen=True, eq=False)
+class PackedModel:
+    """A nominal model as the control kernels take it (`app.core.dynamics`):
+    kind (CENTRED | OFFSET | CONSTANT), prm (8,), Mc (6, 6), Gc (6,)."""
+
+    kind: int
+    prm: np.ndarray
+    Mc: np.ndarray
+    Gc: np.ndarray
+
+    def terms(self, pose, vel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """M_o (6, 6), V_o (6,), G_o (6,) at pose and vel (6,)."""
+        M, V, G = np.empty((6, 6)), np.empty(6), np.empty(6)
+        kernels.terms(self.kind, self.prm, self.Mc, self.Gc, np.asarray(pose, float),
+                      np.asarray(vel, float), M, V, G)
+        return M, V, G
+
+
+class NominalModel(Protocol):
+    """What the controllers need of a nominal model: its terms, and its packed form."""
+
+    def terms(self, pose, vel) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def packed(self) -> PackedModel: ...
 
 
 @dataclass(frozen=True)
@@ -57,61 +79,18 @@ class NominalDynamics:
         return NominalDynamics(total, (inertia[0] + extra, inertia[1] + extra, inertia[2]),
                                (0.0, 0.0, zc))
 
+    def __post_init__(self) -> None:
+        centred = tuple(self.com_offset) == (0.0, 0.0, 0.0)
+        prm = np.array([self.mass, *self.inertia, *self.com_offset, self.gravity], dtype=float)
+        object.__setattr__(self, "_packed", PackedModel(
+            kernels.CENTRED if centred else kernels.OFFSET, prm, np.zeros((6, 6)), np.zeros(6)))
+
+    def packed(self) -> PackedModel:
+        return self._packed  # type: ignore[attr-defined]  # set in __post_init__
+
     def terms(self, pose, vel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """M_o (6, 6), V_o (6,) = the Coriolis/centrifugal force vector, G_o (6,)."""
-        if self.com_offset == (0.0, 0.0, 0.0):
-            return self._terms_centred(pose, vel)
-        return self._terms_offset(np.asarray(pose, float), np.asarray(vel, float))
-
-    def _terms_centred(self, pose, vel):
-        # Body-frame form: omega_b = E_b rpy_dot with E_b = R.T E, which depends on
-        # roll and pitch only; plain floats beat numpy at this size.
-        phi, th = float(pose[3]), float(pose[4])
-        dphi, dth, dpsi = float(vel[3]), float(vel[4]), float(vel[5])
-        cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th)
-        Ix, Iy, Iz = self.inertia
-        w = (dphi - st * dpsi, cf * dth + sf * ct * dpsi, -sf * dth + cf * ct * dpsi)
-        a = (-ct * dth * dpsi,
-             -sf * dphi * dth + (cf * ct * dphi - sf * st * dth) * dpsi,
-             -cf * dphi * dth + (-sf * ct * dphi - cf * st * dth) * dpsi)
-        Iw = (Ix * w[0], Iy * w[1], Iz * w[2])
-        h = (Ix * a[0] + w[1] * Iw[2] - w[2] * Iw[1],
-             Iy * a[1] + w[2] * Iw[0] - w[0] * Iw[2],
-             Iz * a[2] + w[0] * Iw[1] - w[1] * Iw[0])
-        m = self.mass
-        # E_b.T diag(I_b) E_b and E_b.T h, written out (E_b has three zeros).
-        m02 = -st * Ix
-        m11 = cf * cf * Iy + sf * sf * Iz
-        m12 = sf * cf * ct * (Iy - Iz)
-        m22 = st * st * Ix + ct * ct * (sf * sf * Iy + cf * cf * Iz)
-        M = np.array([[m, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, m, 0.0, 0.0, 0.0, 0.0],
-                      [0.0, 0.0, m, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, Ix, 0.0, m02],
-                      [0.0, 0.0, 0.0, 0.0, m11, m12], [0.0, 0.0, 0.0, m02, m12, m22]])
-        V = np.array([0.0, 0.0, 0.0, h[0], cf * h[1] - sf * h[2],
-                      -st * h[0] + ct * (sf * h[1] + cf * h[2])])
-        G = np.array([0.0, 0.0, m * self.gravity, 0.0, 0.0, 0.0])
-        return M, V, G
-
-    def _terms_offset(self, pose, vel):
-        rpy, rpy_dot = pose[3:6], vel[3:6]
-        R = rotation(rpy)
-        E = euler_rate_matrix(rpy)
-        Ed = euler_rate_matrix_dot(rpy, rpy_dot)
-        omega = E @ rpy_dot
-        Iw = R @ np.diag(self.inertia) @ R.T
-        rc = R @ np.asarray(self.com_offset)
-        # COM velocity v_c = pdot + omega x rc = J_v Xdot, J_v = [I, -[rc]x E].
-        Jv = np.hstack([np.eye(3), -_skew(rc) @ E])
-        rc_dot = np.cross(omega, rc)
-        Jv_dot = np.hstack([np.zeros((3, 3)), -_skew(rc_dot) @ E - _skew(rc) @ Ed])
-        Jw = np.hstack([np.zeros((3, 3)), E])
-        Jw_dot = np.hstack([np.zeros((3, 3)), Ed])
-        vel = np.asarray(vel, float)
-        M = self.mass * Jv.T @ Jv + Jw.T @ Iw @ Jw
-        V = self.mass * Jv.T @ (Jv_dot @ vel) + Jw.T @ (Iw @ (Jw_dot @ vel)
-                                                       + np.cross(omega, Iw @ omega))
-        G = Jv.T @ np.array([0.0, 0.0, self.mass * self.gravity])
-        return M, V, G
+        return self.packed().terms(pose, vel)
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,17 +105,17 @@ class ConstantDynamics:
         self.M.setflags(write=False)
         self.G.setflags(write=False)
 
+    def packed(self) -> PackedModel:
+        return PackedModel(kernels.CONSTANT, np.zeros(kernels.N_PRM), np.array(self.M),
+                           np.array(self.G))
+
     def terms(self, pose, vel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return self.M, _ZERO6, self.G
+        return self.M, np.zeros(6), self.G
+
+NOMINAL_MODELS = ("rigid-top", "platform", "with-handle", "identified", "estimated")
 
 
-_ZERO6 = np.zeros(6)
-_ZERO6.setflags(write=False)
-
-NOMINAL_MODELS = ("rigid-top", "platform", "with-handle", "identified")
-
-
-def nominal_model(desc, kind: str = "rigid-top") -> NominalDynamics:
+def nominal_model(desc, kind: str = "rigid-top", model_file=None) -> NominalDynamics:
     """The controllers' nominal model of a described device.
 
     - "platform": the thesis's model, the platform alone.
@@ -148,8 +127,14 @@ def nominal_model(desc, kind: str = "rigid-top") -> NominalDynamics:
       translation and rotation; ~10x slower to evaluate).
     - "identified": the whole mechanism, legs included, linearized at home: the
       MJCF built from the description, measured in MuJoCo (`ConstantDynamics`).
+    - "estimated": the model `haptic-teleop identify` fitted, read from
+      `model_file` (`app.research.model_file`).
     The legs are in none of them: they stay the uncertainty the observers absorb.
     """
+    if kind == "estimated":
+        from app.research.model_file import load_model
+
+        return load_model(model_file).dynamics(desc)
     if kind == "platform":
         return NominalDynamics.from_description(desc)
     if kind == "identified":

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core import kinematics as kernels
 from app.errors import HapticTeleopError
 
 
@@ -31,16 +32,26 @@ def _floats(values) -> list[float]:
     return values.tolist() if isinstance(values, np.ndarray) else [float(v) for v in values]
 
 
-try:  # np.linalg.solve spends ~10 us checking arguments; its gufunc takes ~3 us
-    from numpy.linalg._umath_linalg import solve1 as _solve1
+def _pose(values) -> np.ndarray:
+    """A float64 array (6,) the kernels accept, without a copy when it already is one."""
+    if (isinstance(values, np.ndarray) and values.dtype == np.float64
+            and values.flags.c_contiguous and values.flags.writeable):
+        return values
+    return np.array(values, dtype=float)
 
-    def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        x = _solve1(a, b)
-        if not np.isfinite(x[0]):
-            raise np.linalg.LinAlgError("singular matrix")
-        return x
-except ImportError:  # pragma: no cover - other numpy layouts
-    _solve = np.linalg.solve
+
+def stroke_message(leg: int, info: np.ndarray) -> str:
+    """The reason of a stroke violation found by the kernel (leg index, info = (length,
+    limit, -1 below | +1 above))."""
+    length, limit, side = info
+    word = "below its minimum" if side < 0 else "above its maximum"
+    return f"leg {leg + 1} would be {length * 1000:.3f} mm, {word} {limit * 1000:.3f} mm"
+
+
+def fk_failure(lengths) -> str:
+    return ("forward kinematics did not converge for leg lengths "
+            f"{np.array2string(np.asarray(lengths) * 1000, precision=2)} mm; "
+            "the lengths may be inconsistent (a sensor fault) or far from the last pose")
 
 
 def _rotation_entries(rpy) -> tuple[float, ...]:
@@ -105,8 +116,9 @@ class StewartGeometry:
             arr = np.array(getattr(self, name), dtype=float)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
-        object.__setattr__(self, "_a", [tuple(r) for r in self.base_joints.tolist()])
-        object.__setattr__(self, "_b", [tuple(r) for r in self.platform_joints.tolist()])
+        # Writable contiguous copies for the kernels (one compiled variant, not two).
+        object.__setattr__(self, "a", np.array(self.base_joints))
+        object.__setattr__(self, "b", np.array(self.platform_joints))
 
     @staticmethod
     def default() -> StewartGeometry:
@@ -126,40 +138,7 @@ class StewartGeometry:
                                desc.actuator.min_length, desc.actuator.max_length,
                                desc.home_pose)
 
-    # -- inverse kinematics ---------------------------------------------------
-    # The hot paths run in plain Python floats: on 6x3 arrays numpy's per-call
-    # overhead costs more than the arithmetic (15 vs 40 us per Jacobian here).
-    def _lengths(self, pose: list[float]) -> list[float]:
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(pose[3:6])
-        px, py, pz = pose[0], pose[1], pose[2]
-        out = []
-        for (ax, ay, az), (bx, by, bz) in zip(self._a, self._b):
-            lx = r00 * bx + r01 * by + r02 * bz + px - ax
-            ly = r10 * bx + r11 * by + r12 * bz + py - ay
-            lz = r20 * bx + r21 * by + r22 * bz + pz - az
-            out.append(math.sqrt(lx * lx + ly * ly + lz * lz))
-        return out
-
-    def _lengths_and_jacobian(self, pose: list[float]) -> tuple[list[float], list[tuple]]:
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(pose[3:6])
-        cp, sp = math.cos(pose[4]), math.sin(pose[4])
-        cy, sy = math.cos(pose[5]), math.sin(pose[5])
-        e00, e10, e20 = cp * cy, cp * sy, -sp  # first column of E; the others are (-sy, cy, 0), z
-        px, py, pz = pose[0], pose[1], pose[2]
-        d, J = [], []
-        for (ax, ay, az), (bx, by, bz) in zip(self._a, self._b):
-            qx = r00 * bx + r01 * by + r02 * bz
-            qy = r10 * bx + r11 * by + r12 * bz
-            qz = r20 * bx + r21 * by + r22 * bz
-            lx, ly, lz = qx + px - ax, qy + py - ay, qz + pz - az
-            di = math.sqrt(lx * lx + ly * ly + lz * lz)
-            nx, ny, nz = lx / di, ly / di, lz / di
-            # (R b_i) x n_i, then times E for Euler rates.
-            cx, cyy, cz = qy * nz - qz * ny, qz * nx - qx * nz, qx * ny - qy * nx
-            d.append(di)
-            J.append((nx, ny, nz, cx * e00 + cyy * e10 + cz * e20, -cx * sy + cyy * cy, cz))
-        return d, J
-
+    # -- inverse kinematics (kernels in app.core.kinematics) ----------------
     def legs(self, pose) -> tuple[np.ndarray, np.ndarray]:
         """Leg vectors l_i = p + R b_i - a_i (6, 3) and the rotated joints R b_i (6, 3)."""
         Rb = self.platform_joints @ rotation(pose[3:6]).T
@@ -167,16 +146,19 @@ class StewartGeometry:
 
     def leg_lengths(self, pose) -> np.ndarray:
         """Pin-to-pin leg lengths d_i (6,) [m]."""
-        return np.array(self._lengths(_floats(pose)))
+        d = np.empty(6)
+        kernels.leg_lengths(self.a, self.b, _pose(pose), d)
+        return d
 
     def lengths_and_jacobian(self, pose) -> tuple[np.ndarray, np.ndarray]:
         """Leg lengths (6,) and the Jacobian (6, 6) at `pose`, sharing the work."""
-        d, J = self._lengths_and_jacobian(_floats(pose))
-        return np.array(d), np.array(J)
+        d, J = np.empty(6), np.empty((6, 6))
+        kernels.lengths_and_jacobian(self.a, self.b, _pose(pose), d, J)
+        return d, J
 
     def jacobian(self, pose) -> np.ndarray:
         """J (6, 6): d(lengths)/dt = J @ dX/dt with X in Euler coordinates; F = J.T @ tau."""
-        return np.array(self._lengths_and_jacobian(_floats(pose))[1])
+        return self.lengths_and_jacobian(pose)[1]
 
     def twist_jacobian(self, pose) -> np.ndarray:
         """J_t (6, 6) on the twist [v; omega_world]: rows [n_i, (R b_i) x n_i]."""
@@ -197,54 +179,25 @@ class StewartGeometry:
         residual is below `tol` [m]. Raises KinematicsError when it does not
         converge within `max_iter` steps.
         """
-        target = _floats(lengths)
+        target = _pose(lengths)
         x = np.array(self.home if guess is None else guess, dtype=float)
-        J = guess_jacobian if guess is not None else None
-        last = math.inf
-        for _ in range(max_iter):
-            xs = x.tolist()
-            if J is None:
-                d, J = self._lengths_and_jacobian(xs)
-                J = np.array(J)
-            else:
-                d = self._lengths(xs)
-            r = [di - ti for di, ti in zip(d, target)]
-            err = max(map(abs, r))
-            if err < tol:
-                return x
-            if not err < 1.0:  # NaN, or diverged beyond any leg
-                break
-            if err > 0.1 * last:  # slow progress: refresh the Jacobian here first
-                J = np.array(self._lengths_and_jacobian(xs)[1])
-            last = err
-            try:
-                dx = _solve(J, np.array(r))
-            except (np.linalg.LinAlgError, RuntimeWarning):  # singular (warnings-as-errors too)
-                break
-            x = x - dx
-        raise KinematicsError(
-            "forward kinematics did not converge for leg lengths "
-            f"{np.array2string(np.asarray(target) * 1000, precision=2)} mm; "
-            "the lengths may be inconsistent (a sensor fault) or far from the last pose")
+        have_jacobian = guess is not None and guess_jacobian is not None
+        J = np.array(guess_jacobian, dtype=float) if have_jacobian else np.empty((6, 6))
+        if kernels.forward(self.a, self.b, target, x, J, have_jacobian, tol, max_iter):
+            return x
+        raise KinematicsError(fk_failure(target))
 
     # -- workspace ------------------------------------------------------------
     def workspace_violation(self, pose, margin: float = 0.0) -> str | None:
         """None when every leg is within [min + margin, max - margin]; otherwise the reason."""
-        return self.stroke_violation(self._lengths(_floats(pose)), margin)
+        return self.stroke_violation(self.leg_lengths(pose), margin)
 
     def stroke_violation(self, lengths, margin: float = 0.0) -> str | None:
         """None when every leg length [m] is within its stroke (less `margin`); else the reason."""
-        lo, hi = self.min_length + margin, self.max_length - margin
-        if lo <= min(lengths) and max(lengths) <= hi:
-            return None
-        for i, di in enumerate(lengths):
-            if di < lo:
-                return (f"leg {i + 1} would be {di * 1000:.3f} mm, below its minimum "
-                        f"{lo * 1000:.3f} mm")
-            if di > hi:
-                return (f"leg {i + 1} would be {di * 1000:.3f} mm, above its maximum "
-                        f"{hi * 1000:.3f} mm")
-        return None
+        info = np.empty(3)
+        leg = kernels.stroke_violation(_pose(lengths), self.min_length + margin,
+                                       self.max_length - margin, info)
+        return None if leg < 0 else stroke_message(leg, info)
 
     def check_workspace(self, pose, margin: float = 0.0) -> None:
         """Raise WorkspaceError naming the leg and the limit when `pose` is out of reach."""

@@ -32,13 +32,15 @@ recomputed from the clipped forces so the observer does not wind up.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from app.control.gains import Gains
 from app.control.observers import ESO1, ESO2
-from app.control.reaching_laws import dprl_terms, nrl_terms, qprl_terms
-from app.control.surface import SurfaceConstants
+from app.core import observers as core_observers
+from app.core import sliding_mode as sm
+from app.dynamics import NominalModel
 from app.errors import HapticTeleopError, InputError
 
 try:  # np.linalg.solve costs ~10 us here, mostly argument checking; its gufunc ~3 us
@@ -74,6 +76,24 @@ class ControlOutput:
         return any(self.saturated)
 
 
+class Controller(Protocol):
+    """The inner-loop controller interface every controller implements (the thesis's five,
+    `app.control.baselines`): rest at a pose, then one step per control period."""
+
+    name: str
+    display_name: str
+
+    def reset(self, pose) -> None:
+        """Start from rest at the measured pose (6,)."""
+
+    def step(self, dt: float, pose_measured, X_d, Xd_dot, Xd_ddot, J) -> ControlOutput:
+        """Leg forces for one period (see `SlidingModeController.step`)."""
+
+    @property
+    def acceleration_command(self) -> np.ndarray:
+        """u = M_o^-1 (F - V_o - G_o) of the last step (6,)."""
+
+
 DISPLAY_NAMES = {
     "nftsmc": "NFTSMC",
     "ftc-nftsmc1": "FTC-NFTSMC1",
@@ -86,73 +106,95 @@ DISPLAY_NAMES = {
 
 
 class _FilteredDifference:
-    """Velocity of a sampled pose by a first-order filtered backward difference."""
+    """Velocity of a sampled pose by a first-order filtered backward difference
+    (`app.core.observers.filtered_difference_step`); state [x_prev (6), v (6)]."""
 
     def __init__(self, tau: float) -> None:
         self.tau = float(tau)
+        self.state = np.zeros(12)
 
     def reset(self, x1) -> None:
-        self._x = np.array(x1, dtype=float)
-        self._v = np.zeros(6)
+        self.state[:6] = x1
+        self.state[6:] = 0.0
 
     def step(self, dt: float, x1, u) -> tuple[np.ndarray, np.ndarray]:
-        v = (x1 - self._x + self.tau * self._v) / (self.tau + dt)
-        self._x = np.array(x1, dtype=float)
-        self._v = v
-        return v, _ZEROS
+        core_observers.filtered_difference_step(self.tau, dt, self.state[:6], self.state[6:],
+                                                np.asarray(x1, dtype=float))
+        return self.state[6:].copy(), _ZEROS
 
 
 _ZEROS = np.zeros(6)
 _ZEROS.setflags(write=False)
 
+_OBSERVERS = {"eso1": sm.LINEAR, "eso2": sm.LINEAR, "difference": sm.DIFFERENCE}
+_LAWS = {"nrl": sm.NRL, "qprl": sm.QPRL, "dprl": sm.DPRL}
+
 
 class SlidingModeController:
     """NFTSM controller with an optional observer and a chosen reaching law.
 
-    gains: `Gains`; dynamics: nominal model with `terms(pose, vel) -> (M_o, V_o, G_o)`;
-    period: control period [s] (checked against the observer's step-size limit);
-    observer: "eso1", "eso2" or "difference"; law: "nrl", "qprl" or "dprl";
-    leg_force_limit: |tau| bound [N] applied to the command (None: unlimited).
+    gains: `Gains`; dynamics: a `NominalModel`; period: control period [s]
+    (checked against the observer's step-size limit); observer: "eso1", "eso2" or
+    "difference"; law: "nrl", "qprl" or "dprl"; leg_force_limit: |tau| bound [N]
+    applied to the command (None: unlimited). The equations are in
+    `app.core.sliding_mode`; this class validates and packs their parameters.
     """
 
-    def __init__(self, name: str, gains: Gains, dynamics, period: float, observer: str,
-                 law: str, leg_force_limit: float | None = None) -> None:
+    def __init__(self, name: str, gains: Gains, dynamics: NominalModel, period: float,
+                 observer: str, law: str, leg_force_limit: float | None = None) -> None:
         self.name = name
         self.display_name = DISPLAY_NAMES.get(name, name)
         self.gains = gains
         self.dynamics = dynamics
         self.period = float(period)
         g = gains
+        if observer not in _OBSERVERS:
+            raise ValueError(f"unknown observer {observer!r}; expected eso1, eso2 or difference")
+        if law not in _LAWS:
+            raise ValueError(f"unknown reaching law {law!r}; expected one of {', '.join(_LAWS)}")
+        self.observer: ESO1 | ESO2 | None = None
         if observer == "eso1":
             self.observer = ESO1(g.eso1_alpha1, g.eso1_alpha2, g.eso1_alpha3, g.mu)
         elif observer == "eso2":
             self.observer = ESO2(g.eso2_alpha1, g.eso2_alpha2, g.mu)
-        elif observer == "difference":
-            self.observer = _FilteredDifference(g.velocity_filter_s)
-        else:
-            raise ValueError(f"unknown observer {observer!r}; expected eso1, eso2 or difference")
-        if hasattr(self.observer, "_discretize"):
-            self.observer._discretize(self.period)  # noqa: SLF001 - fail early on a bad period
-        laws = {"nrl": (nrl_terms, (g.k1, g.k2, g.epsilon, g.c, g.eta, g.r)),
-                "qprl": (qprl_terms, (g.k1, g.k2, g.w1)),
-                "dprl": (dprl_terms, (g.k1, g.k2, g.w1, g.w2))}
-        if law not in laws:
-            raise ValueError(f"unknown reaching law {law!r}; expected one of {', '.join(laws)}")
+        if self.observer is not None:
+            self.observer.discretize(self.period)  # fail early on a bad period
         self.observer_kind, self.law = observer, law
-        self._law, self._law_args = laws[law]
-        self._k = SurfaceConstants(g)
         self.leg_force_limit = None if leg_force_limit is None else float(leg_force_limit)
-        self._u = np.zeros(6)
+        model = dynamics.packed()
+        self._model = model
+        self.kinds = np.array([_OBSERVERS[observer], _LAWS[law], model.kind], dtype=np.int64)
+        self.prm = _pack_gains(g, self.leg_force_limit)
+        self.state = np.zeros(sm.N_CS)   # u, filter x, filter v (app.core.sliding_mode CS_*)
+        self._no_observer = np.zeros((1, 1)), np.zeros((4, 6))
 
     @property
     def acceleration_command(self) -> np.ndarray:
         """u = M_o^-1 (F - V_o - G_o) of the last step (6,): the observer's next input."""
-        return self._u
+        return self.state[sm.CS_U:sm.CS_U + 6].copy()
 
     def reset(self, pose) -> None:
         """Start from rest at the measured `pose` (6,): estimates zero, no force applied yet."""
-        self.observer.reset(np.asarray(pose, dtype=float))
-        self._u = np.zeros(6)
+        pose = np.asarray(pose, dtype=float)
+        self.state[:] = 0.0
+        self.state[sm.CS_X:sm.CS_X + 6] = pose
+        if self.observer is not None:
+            self.observer.reset(pose)
+
+    def observer_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """The observer's step matrix H and state w for `app.core.sliding_mode.step`."""
+        if self.observer is None:
+            return self._no_observer
+        return self.observer.matrices(self.period)
+
+    def step_into(self, dt: float, pose, X_d, Xd_dot, Xd_ddot, J, out: np.ndarray) -> int:
+        """`step` writing into out (N_OUT, `app.core.sliding_mode` OUT_*); returns its code."""
+        if dt != self.period:
+            self.period = float(dt)
+        H, w = self.observer_arrays()
+        m = self._model
+        return sm.step(self.kinds, self.prm, H, w, self.state, m.prm, m.Mc, m.Gc, dt,
+                       pose, X_d, Xd_dot, Xd_ddot, J, out)
 
     def step(self, dt: float, pose_measured, X_d, Xd_dot, Xd_ddot, J) -> ControlOutput:
         """One control period.
@@ -161,42 +203,49 @@ class SlidingModeController:
         X_d, Xd_dot, Xd_ddot: reference pose, rate, acceleration (6,);
         J: Jacobian (6, 6) at the measured pose (d lengths/dt = J dX/dt).
         """
-        x2h, x3h = self.observer.step(dt, pose_measured, self._u)
-        M, V, G = self.dynamics.terms(pose_measured, x2h)
-        k = self._k
-        lam1, lam2, lh, pq, lh1, pq2, c_eq, c_eq_e = (k.lam1, k.lam2, k.lh, k.pq, k.lh1, k.pq2,
-                                                   k.c_eq, k.c_eq_e)
-        s_list, base = [], []
-        # Plain floats: six axes of scalar math cost less than numpy's per-call overhead.
-        for xd, x, vd, v, ad, d in zip(X_d.tolist(), pose_measured.tolist(), Xd_dot.tolist(),
-                                       x2h.tolist(), Xd_ddot.tolist(), x3h.tolist()):
-            e, ed = xd - x, vd - v
-            ae, aed = abs(e), abs(ed)
-            pe, pd, q = ae ** lh, aed ** pq, aed ** pq2
-            if e < 0.0:
-                pe = -pe
-            if ed < 0.0:
-                pd, q = -pd, -q
-            s_list.append(e + lam1 * pe + lam2 * pd)
-            base.append(ad + q * (c_eq + c_eq_e * ae ** lh1) - d)  # a_eq - x3_hat
-        reach = self._law(s_list, *self._law_args)
-        v = np.array([b + r for b, r in zip(base, reach)])
-        F = M @ v + V + G
-        tau = _solve1(J.T, F)
-        saturated = _NO_SATURATION
-        tau_list = tau.tolist()
-        peak = max(map(abs, tau_list))
-        if not peak < 1e300:  # NaN or inf: the check np.linalg.solve would have made
-            raise ControlError("leg forces are not finite: the Jacobian is singular at pose "
-                               f"{np.array2string(np.asarray(pose_measured), precision=4)}")
-        limit = self.leg_force_limit
-        if limit is not None and peak > limit:
-            saturated = tuple(abs(t) > limit for t in tau_list)
-            tau = np.clip(tau, -limit, limit)
-            F = J.T @ tau
-            v = np.linalg.solve(M, F - V - G)
-        self._u = v
-        return ControlOutput(F, tau, np.array(s_list), x2h, x3h, saturated)
+        out = np.empty(sm.N_OUT)
+        pose = _f64(pose_measured)
+        code = self.step_into(dt, pose, _f64(X_d), _f64(Xd_dot), _f64(Xd_ddot), _f64(J), out)
+        if code != sm.OK:
+            raise ControlError(not_finite_message(pose))
+        return output_from(out)
+
+
+def not_finite_message(pose: np.ndarray) -> str:
+    return ("leg forces are not finite: the Jacobian is singular at pose "
+            f"{np.array2string(np.asarray(pose), precision=4)}")
+
+
+def output_from(out: np.ndarray) -> ControlOutput:
+    """A `ControlOutput` on the kernel's output buffer (views, no copies)."""
+    sat = out[sm.OUT_SAT:sm.OUT_SAT + 6]
+    return ControlOutput(out[sm.OUT_F:sm.OUT_F + 6], out[sm.OUT_TAU:sm.OUT_TAU + 6],
+                         out[sm.OUT_S:sm.OUT_S + 6], out[sm.OUT_X2:sm.OUT_X2 + 6],
+                         out[sm.OUT_X3:sm.OUT_X3 + 6],
+                         _NO_SATURATION if not sat.any() else tuple(bool(x) for x in sat))
+
+
+def _f64(x) -> np.ndarray:
+    if isinstance(x, np.ndarray) and x.dtype == np.float64 and x.flags.c_contiguous \
+            and x.flags.writeable:
+        return x
+    return np.array(x, dtype=float)
+
+
+def _pack_gains(g: Gains, leg_force_limit: float | None) -> np.ndarray:
+    """The kernel's parameter vector (`app.core.sliding_mode` PRM_*)."""
+    prm = np.zeros(sm.N_PRM)
+    c_eq = 1.0 / (g.lambda2 * g.pq)
+    prm[sm.PRM_LAM1], prm[sm.PRM_LAM2] = g.lambda1, g.lambda2
+    prm[sm.PRM_LH], prm[sm.PRM_PQ] = g.lh, g.pq
+    prm[sm.PRM_LH1], prm[sm.PRM_PQ2] = g.lh - 1.0, 2.0 - g.pq
+    prm[sm.PRM_C_EQ], prm[sm.PRM_C_EQ_E] = c_eq, c_eq * (g.lambda1 * g.lh)
+    prm[sm.PRM_K1], prm[sm.PRM_K2] = g.k1, g.k2
+    prm[sm.PRM_EPS], prm[sm.PRM_C], prm[sm.PRM_ETA], prm[sm.PRM_R] = g.epsilon, g.c, g.eta, g.r
+    prm[sm.PRM_W1], prm[sm.PRM_W2] = g.w1, g.w2
+    prm[sm.PRM_LIMIT] = np.inf if leg_force_limit is None else leg_force_limit
+    prm[sm.PRM_VEL_TAU] = g.velocity_filter_s
+    return prm
 
 
 _NO_SATURATION = (False,) * 6

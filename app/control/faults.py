@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from app.config import Table, load_toml
+from app.core import faults as kernels
 
 N_LEGS = 6
 
@@ -49,17 +50,10 @@ class Term:
 
 @dataclass(frozen=True)
 class Signal:
-    """constant + sum of terms, a function of time t [s]."""
+    """constant + sum of terms, a function of time t [s] (evaluated by `app.core.faults`)."""
 
     constant: float = 0.0
     terms: tuple[Term, ...] = ()
-
-    def value(self, t: float) -> float:
-        v = self.constant
-        for term in self.terms:
-            x = term.omega * t + term.phase
-            v += term.amplitude * (math.sin(x) if term.kind == "sin" else math.cos(x))
-        return v
 
 
 def sin(amplitude: float, omega: float, phase: float = 0.0) -> Term:
@@ -105,6 +99,8 @@ class FaultSet:
 
     legs: tuple[LegFault, ...] = ()
     name: str = "none"
+    # the kernel's tables (`_pack`), made once
+    packed: tuple[np.ndarray, np.ndarray] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         seen = set()
@@ -114,26 +110,35 @@ class FaultSet:
             if f.leg in seen:
                 raise ValueError(f"leg {f.leg} has two fault entries; merge them into one")
             seen.add(f.leg)
+        object.__setattr__(self, "packed", _pack(self.legs))
 
     def state(self, t: float) -> FaultState:
-        rho, bias, faulty = np.zeros(N_LEGS), np.zeros(N_LEGS), [False] * N_LEGS
-        for f in self.legs:
-            if f.active(t):
-                i = f.leg - 1
-                rho[i] = min(max(f.rho.value(t), 0.0), 1.0)
-                bias[i] = f.bias.value(t)
-                faulty[i] = True
-        return FaultState(t, rho, bias, tuple(faulty))
+        rho, bias, faulty = np.empty(N_LEGS), np.empty(N_LEGS), np.empty(N_LEGS)
+        legs, terms = self.packed
+        kernels.state(legs, terms, t, rho, bias, faulty)
+        return FaultState(t, rho, bias, tuple(bool(f) for f in faulty))
 
     def apply(self, t: float, tau) -> np.ndarray:
         """Leg forces (6,) [N] the faulty actuators deliver for the commanded `tau` at time t."""
-        out = np.array(tau, dtype=float)
-        for f in self.legs:
-            if f.active(t):
-                i = f.leg - 1
-                rho = min(max(f.rho.value(t), 0.0), 1.0)
-                out[i] = (1.0 - rho) * out[i] + f.bias.value(t)
+        rho, bias, faulty, out = (np.empty(N_LEGS) for _ in range(4))
+        legs, terms = self.packed
+        kernels.state(legs, terms, t, rho, bias, faulty)
+        kernels.apply(rho, bias, faulty, np.asarray(tau, dtype=float), out)
         return out
+
+
+def _pack(legs: tuple[LegFault, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's tables (`app.core.faults`): one row per leg, one row per term."""
+    rows, terms = [], []
+    for row, f in enumerate(legs):
+        rows.append([f.leg - 1, f.start, math.inf if f.end is None else f.end,
+                     f.rho.constant, f.bias.constant])
+        for channel, signal in ((kernels.RHO, f.rho), (kernels.BIAS, f.bias)):
+            for term in signal.terms:
+                kind = kernels.SIN if term.kind == "sin" else kernels.COS
+                terms.append([row, channel, kind, term.amplitude, term.omega, term.phase])
+    return (np.array(rows, dtype=float).reshape(-1, 5),
+            np.array(terms, dtype=float).reshape(-1, 6))
 
 
 NO_FAULTS = FaultSet()

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.core import observers as core_observers
 from app.errors import HapticTeleopError
 
 
@@ -77,7 +78,9 @@ class _LinearObserver:
         self._dt = None
         self._h = None
 
-    def _discretize(self, dt: float) -> None:
+    def discretize(self, dt: float) -> None:
+        """The exact one-period step matrix for period dt [s]; ObserverError when dt is too
+        long for the fastest pole."""
         if not dt > 0:
             raise ObserverError(f"observer step dt must be > 0 s, got {dt!r}")
         if dt * self.fastest_pole > 1.0:
@@ -111,22 +114,23 @@ class _LinearObserver:
         self._w[self._n + 2] = 0.0
         self._last = self._C @ z + self._d[:, None] * np.asarray(x1, dtype=float)
 
+    def matrices(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(H, w) for `app.core.observers.linear_observer_step` at period dt [s]."""
+        if dt != self._dt:
+            self.discretize(dt)
+        return self._h, self._w
+
     def step(self, dt: float, x1, u) -> tuple[np.ndarray, np.ndarray]:
         """Advance one period to the measurement x1 (6,), u (6,) applied over the period.
 
         dt: period [s]. Returns (x2_hat (6,), x3_hat (6,)) at the new tick.
         """
-        if dt != self._dt:
-            self._discretize(dt)
-        w = self._w
-        n = self._n
-        w[n + 1] = x1
-        w[n + 2] = u
-        r = self._h @ w
-        w[:n] = r[:n]
-        w[n] = w[n + 1]
-        self._last = r[n:]
-        return r[n], r[n + 1]
+        H, w = self.matrices(dt)
+        last = np.empty((2, 6))
+        core_observers.linear_observer_step(H, w, np.array(x1, dtype=float),
+                                            np.array(u, dtype=float), last[0], last[1])
+        self._last = last
+        return last[0], last[1]
 
     @property
     def x2_hat(self) -> np.ndarray:

@@ -1,13 +1,10 @@
 """Reaching laws of the thesis (eq. 13-15): ds/dt as a function of the sliding variable s.
 
-Each law is given twice:
-
-- vectorized numpy functions (`qprl`, `dprl`, `nrl`, `nrl_k3`, `nrl_g`) for
-  analysis, plots and tests; they take s as a scalar or an array of any shape;
-- plain-float versions (`*_term`) returning the *reaching term* the controllers
-  add to their acceleration command, i.e. minus the rate: at a 1 kHz loop on
-  six axes, `math` on floats costs a fraction of numpy's per-call overhead.
-  Tests check both agree.
+These are the vectorized reference forms (`qprl`, `dprl`, `nrl`, `nrl_k3`,
+`nrl_g`) for analysis, plots (Figure 5) and tests; they take s as a scalar or an
+array of any shape. The control loop's compiled form, the reaching term the
+controllers add to their acceleration command (minus the rate), is
+`app.core.sliding_mode.reaching_term`; tests check both agree.
 
 Powers of signed quantities follow the thesis: x^a means sgn(x)|x|^a
 (`signed_power`).
@@ -58,53 +55,6 @@ def nrl(s, k1: float, k2: float, epsilon: float, c: float, eta: float, r: float)
 def nrl_finite_time_bound(s0: float, k2: float, r: float, sigma: float) -> float:
     """Upper bound (24) on the time the NRL takes from |s(0)| >= 1 to |s| = sigma [s]."""
     return (1.0 - abs(s0) ** (1.0 - r)) / ((r - 1.0) * k2) - math.log(sigma) / k2
-
-
-# -- plain-float reaching terms (= -ds/dt) for the control loop ---------------------
-def qprl_term(s: float, k1: float, k2: float, m1: float) -> float:
-    """k1 |s|^m1 sgn(s) + k2 s, the reaching part of (41)."""
-    return k1 * math.copysign(abs(s) ** m1, s) + k2 * s
-
-
-def dprl_term(s: float, k1: float, k2: float, w1: float, w2: float) -> float:
-    """k1 |s|^w1 sgn(s) + k2 |s|^w2 sgn(s), the reaching part of (42)."""
-    a = abs(s)
-    return math.copysign(k1 * a ** w1 + k2 * a ** w2, s)
-
-
-def nrl_term(s: float, k1: float, k2: float, epsilon: float, c: float, eta: float,
-             r: float) -> float:
-    """k3(s) tanh(s/eta) + k2 |s|^g sgn(s), the reaching part of (28-30) and (39)."""
-    a = abs(s)
-    k3 = 2.0 * k1 / (epsilon + (1.0 - epsilon) * math.exp(-c * (a - 1.0)))
-    return k3 * math.tanh(s / eta) + k2 * math.copysign(a ** (r if a >= 1.0 else 1.0), s)
-
-
-# Batch forms over a list of s (one call per control period: Python call overhead
-# is a sizeable part of a 1 kHz step on six axes).
-def qprl_terms(s: list[float], k1: float, k2: float, m1: float) -> list[float]:
-    """`qprl_term` of each element of s."""
-    copysign = math.copysign
-    return [k1 * copysign(abs(x) ** m1, x) + k2 * x for x in s]
-
-
-def dprl_terms(s: list[float], k1: float, k2: float, w1: float, w2: float) -> list[float]:
-    """`dprl_term` of each element of s."""
-    copysign = math.copysign
-    return [copysign(k1 * abs(x) ** w1 + k2 * abs(x) ** w2, x) for x in s]
-
-
-def nrl_terms(s: list[float], k1: float, k2: float, epsilon: float, c: float, eta: float,
-              r: float) -> list[float]:
-    """`nrl_term` of each element of s."""
-    exp, tanh, copysign = math.exp, math.tanh, math.copysign
-    k1x2, one_eps, inv_eta = 2.0 * k1, 1.0 - epsilon, 1.0 / eta
-    out = []
-    for x in s:
-        a = abs(x)
-        k3 = k1x2 / (epsilon + one_eps * exp(c - c * a))
-        out.append(k3 * tanh(x * inv_eta) + k2 * (copysign(a ** r, x) if a >= 1.0 else x))
-    return out
 
 
 # -- integration of ds/dt = law(s) ---------------------------------------------------

@@ -11,13 +11,11 @@ With the control law's acceleration command a_eq - x3_hat + reaching term, the
 e_dot terms of ds/dt cancel and ds/dt = -lambda2 (p/q)|e_dot|^(p/q-1) (reaching
 term + x3_hat - x3): 2 - p/q > 0 and l/h - 1 > 0, so nothing is singular.
 
-`surface` and `equivalent_acceleration` are the vectorized reference forms;
-`surface_terms` is the plain-float form the 1 kHz loop uses (tested equal).
+`surface` and `equivalent_acceleration` are the vectorized reference forms; the
+1 kHz loop's compiled form is `app.core.sliding_mode.step` (tested equal).
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
@@ -37,27 +35,3 @@ def equivalent_acceleration(e, e_dot, xd_ddot, g: Gains) -> np.ndarray:
     ed = signed_power(e_dot, 2.0 - g.pq)
     return (np.asarray(xd_ddot, dtype=float) + ed / (g.lambda2 * g.pq)
             * (1.0 + g.lambda1 * g.lh * np.abs(e) ** (g.lh - 1.0)))
-
-
-class SurfaceConstants:
-    """Exponents and coefficients of (25) and a_eq, precomputed as plain floats."""
-
-    __slots__ = ("lam1", "lam2", "lh", "pq", "lh1", "pq2", "c_eq", "c_e", "c_eq_e")
-
-    def __init__(self, g: Gains) -> None:
-        self.lam1, self.lam2 = float(g.lambda1), float(g.lambda2)
-        self.lh, self.pq = g.lh, g.pq
-        self.lh1 = g.lh - 1.0        # power of |e| in a_eq
-        self.pq2 = 2.0 - g.pq        # power of e_dot in a_eq
-        self.c_eq = 1.0 / (g.lambda2 * g.pq)
-        self.c_e = g.lambda1 * g.lh
-        # a_eq = xdd + e_dot^(2-p/q) (c_eq + c_eq_e |e|^(l/h-1))
-        self.c_eq_e = self.c_eq * self.c_e
-
-
-def surface_terms(k: SurfaceConstants, e: float, ed: float, xdd: float) -> tuple[float, float]:
-    """(s, a_eq) of one axis in plain floats."""
-    ae, aed = abs(e), abs(ed)
-    s = e + k.lam1 * math.copysign(ae ** k.lh, e) + k.lam2 * math.copysign(aed ** k.pq, ed)
-    a_eq = xdd + k.c_eq * math.copysign(aed ** k.pq2, ed) * (1.0 + k.c_e * ae ** k.lh1)
-    return s, a_eq

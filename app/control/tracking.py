@@ -1,10 +1,8 @@
 """Closed-loop tracking runs: a controller driving a device along a reference.
 
-`run_tracking` is the loop the reproduction (Tables 2, 4) and the haptic loop
-share: each period it reads the leg lengths, gets the pose by forward
-kinematics (warm-started from the last tick), asks the controller for leg
-forces, passes them through the actuator faults, adds the disturbance f_d
-(as the leg forces J^-T (-f_d) that exert it) and steps the device.
+`run_tracking` drives the one haptic tick (`app.haptics.loop`) with a reference
+trajectory instead of the admittance: the reproduction of Tables 2 and 4 runs
+the same measurement, controller, safety, faults and f_d as the haptic device.
 """
 
 from __future__ import annotations
@@ -15,8 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.control.controllers import _solve1 as _solve
+from app.control.controllers import Controller
 from app.control.faults import NO_FAULTS, Disturbance, FaultSet
+from app.device import HapticDevice
+from app.haptics.safety import SafetySupervisor
+from app.haptics.wrench import HandleWrench
+from app.kinematics import StewartGeometry
+
+Trajectory = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 
@@ -64,6 +68,7 @@ class TrackingResult:
     x3_hat: np.ndarray
     accel_command: np.ndarray
     saturated: np.ndarray
+    outcome: str = "ok"   # or "safe-stop: REASON at T s" when the safety supervisor tripped
 
     @property
     def error(self) -> np.ndarray:
@@ -93,59 +98,60 @@ class TrackingResult:
         return acc - self.accel_command
 
 
-def run_tracking(device, controller, geometry, duration: float,
-                 faults: FaultSet = NO_FAULTS, disturbance: Disturbance | None = None,
-                 reference: Callable[[float], tuple] = eq38, start_pose=None,
-                 progress: Callable[[float], None] | None = None,
-                 progress_every: float = 1.0) -> TrackingResult:
+def run_tracking(device: HapticDevice, controller: Controller, geometry: StewartGeometry,
+                 duration: float, faults: FaultSet = NO_FAULTS,
+                 disturbance: Disturbance | None = None, reference: Trajectory = eq38,
+                 start_pose=None, progress: Callable[[float], None] | None = None,
+                 progress_every: float = 1.0, safety: SafetySupervisor | None = None,
+                 handle_wrench: HandleWrench | None = None) -> TrackingResult:
     """Drive `device` with `controller` along `reference` for `duration` [s].
 
-    device: a `HapticDevice` (reset here to rest at `start_pose`, default home);
-    controller: `step(dt, pose, X_d, Xd_dot, Xd_ddot, J) -> ControlOutput`;
-    geometry: `StewartGeometry` for FK and the Jacobian; faults, disturbance: what
-    the actuators and the environment add; progress(t) is called every
-    `progress_every` seconds of simulated time.
+    The haptic tick (`app.haptics.loop.HapticLoop`) with the trajectory in place of
+    the admittance, no settling and no tare: device reset to rest at `start_pose`
+    (default home), FK of the encoders, the controller, the safety limits, the
+    faults, f_d, the device step. geometry: for FK and the Jacobian; progress(t) is
+    called every `progress_every` seconds of simulated time. The plant's true pose
+    is recorded before each step when the device has one (`true_pose`).
     """
-    disturbance = disturbance or Disturbance(enabled=False)
+    from app.haptics.loop import HapticLoop
+
+    loop = HapticLoop(device, geometry, controller, None,
+                      handle_wrench or HandleWrench(0.0, 0.0), faults=faults,
+                      disturbance=disturbance, safety=safety, settle_time=0.0, tare_time=0.0,
+                      trajectory=reference)
+    loop.reset(start_pose)
     dt = device.period
     n = int(round(duration / dt))
-    device.reset(start_pose)
-    pose = geometry.forward(device.read_leg_lengths(),
-                            guess=geometry.home if start_pose is None else start_pose)
-    controller.reset(pose)
     true_pose = getattr(device, "true_pose", None)
     rec = {k: np.empty((n, 6)) for k in ("x_d", "x_m", "x_t", "tau_c", "tau_a", "s",
                                          "x2", "x3", "u")}
     sat = np.zeros(n, dtype=bool)
-    t_axis = np.arange(n) * dt
     next_report = 0.0
-    has_faults = bool(faults.legs)
     for k in range(n):
         t = k * dt
         if progress is not None and t >= next_report:
             progress(t)
             next_report += progress_every
-        pose = geometry.forward(device.read_leg_lengths(), guess=pose, tol=1e-10)
-        _, J = geometry.lengths_and_jacobian(pose)
-        xd, vd, ad = reference(t)
-        out = controller.step(dt, pose, xd, vd, ad, J)
-        tau = faults.apply(t, out.tau) if has_faults else out.tau
-        if disturbance.enabled:
-            tau = tau + _solve(J.T, -disturbance.generalized(t))
-        rec["x_d"][k] = xd
-        rec["x_m"][k] = pose
-        rec["x_t"][k] = true_pose() if true_pose else pose
-        rec["tau_c"][k] = out.tau
-        rec["tau_a"][k] = tau
-        rec["s"][k] = out.s
-        rec["x2"][k] = out.x2_hat
-        rec["x3"][k] = out.x3_hat
-        rec["u"][k] = controller.acceleration_command
-        sat[k] = out.any_saturated
-        device.command_leg_forces(tau)
-        device.step()
+        x_true = true_pose() if true_pose else None
+        sample = loop.tick()
+        rec["x_d"][k] = sample.reference.pose
+        rec["x_m"][k] = sample.pose
+        rec["x_t"][k] = sample.pose if x_true is None else x_true
+        rec["tau_c"][k] = sample.tau_command
+        rec["tau_a"][k] = sample.tau_applied
+        control = sample.control
+        if control is None:  # tripped: the safe state holds, then lets go
+            rec["s"][k] = rec["x2"][k] = rec["x3"][k] = rec["u"][k] = np.nan
+        else:
+            rec["s"][k] = control.s
+            rec["x2"][k] = control.x2_hat
+            rec["x3"][k] = control.x3_hat
+            rec["u"][k] = controller.acceleration_command
+            sat[k] = control.any_saturated
     if progress is not None:
         progress(duration)
-    return TrackingResult(controller.display_name, t_axis, rec["x_d"], rec["x_m"], rec["x_t"],
-                          true_pose is not None, rec["tau_c"], rec["tau_a"], rec["s"], rec["x2"],
-                          rec["x3"], rec["u"], sat)
+    events = loop.safety.events
+    outcome = "ok" if not events else f"safe-stop: {events[0].reason} at {events[0].time:.2f} s"
+    return TrackingResult(controller.display_name, np.arange(n) * dt, rec["x_d"], rec["x_m"],
+                          rec["x_t"], true_pose is not None, rec["tau_c"], rec["tau_a"],
+                          rec["s"], rec["x2"], rec["x3"], rec["u"], sat, outcome)

@@ -21,12 +21,13 @@ the step reports `clamped` with the reason.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from app.control.observers import expm
-from app.kinematics import StewartGeometry
+from app.core import admittance as kernels
+from app.kinematics import StewartGeometry, stroke_message
 
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 UNITS = ("m", "m", "m", "rad", "rad", "rad")
@@ -62,102 +63,55 @@ class Reference:
     clamped: str | None = None  # why the reference was held at the workspace boundary
 
 
-@dataclass
 class Admittance:
-    """Discrete admittance filter for control period `dt` [s]."""
+    """Discrete admittance filter for control period `dt` [s] (kernel:
+    `app.core.admittance`); `state` holds x_r, x_r' and the last full check."""
 
-    config: AdmittanceConfig
-    geometry: StewartGeometry
-    dt: float
-    x: np.ndarray = field(default_factory=lambda: np.zeros(6))  # x_r [m | rad]
-    v: np.ndarray = field(default_factory=lambda: np.zeros(6))  # x_r'
-
-    def __post_init__(self) -> None:
-        c = self.config
-        self._M, self._B, self._K = (np.array(c.mass), np.array(c.damping), np.array(c.stiffness))
+    def __init__(self, config: AdmittanceConfig, geometry: StewartGeometry, dt: float) -> None:
+        self.config, self.geometry, self.dt = config, geometry, dt
+        M, B, K = (np.array(config.mass), np.array(config.damping), np.array(config.stiffness))
         # Per axis: [x, v]' = A [x, v] + b w, exact ZOH via the augmented exponential.
-        self._Ad = np.empty((6, 2, 2))
-        self._Bd = np.empty((6, 2))
+        self.coef = np.empty((6, 10))
         for i in range(6):
             aug = np.zeros((3, 3))
-            aug[:2, :2] = [[0.0, 1.0], [-self._K[i] / self._M[i], -self._B[i] / self._M[i]]]
-            aug[1, 2] = 1.0 / self._M[i]
-            E = expm(aug * self.dt)
-            self._Ad[i], self._Bd[i] = E[:2, :2], E[:2, 2]
-        self._home = self.geometry.home
-        self._limits = np.array(c.limits)
-        self._rb = float(np.max(np.linalg.norm(self.geometry.platform_joints, axis=1)))
-        self._checked = None
-        # Per-axis coefficients as plain floats: six scalar updates beat numpy calls here.
-        self._coef = [(*self._Ad[i].ravel().tolist(), *self._Bd[i].tolist(),
-                       float(self._B[i]), float(self._K[i]), float(self._M[i]), bool(on))
-                      for i, on in enumerate(c.enabled)]
+            aug[:2, :2] = [[0.0, 1.0], [-K[i] / M[i], -B[i] / M[i]]]
+            aug[1, 2] = 1.0 / M[i]
+            E = expm(aug * dt)
+            self.coef[i] = [*E[:2, :2].ravel(), *E[:2, 2], B[i], K[i], M[i],
+                            1.0 if config.enabled[i] else 0.0]
+        self.limits = np.array(config.limits, dtype=float)
+        self.home = np.array(geometry.home)
+        rb = float(np.max(np.linalg.norm(geometry.platform_joints, axis=1)))
+        self.prm = np.array([config.workspace_margin, rb, geometry.min_length,
+                             geometry.max_length], dtype=float)
+        self.state = np.zeros(kernels.N_STATE)
+
+    @property
+    def x(self) -> np.ndarray:
+        """x_r (6,) [m | rad]: the reference's offset from home."""
+        return self.state[kernels.ST_X:kernels.ST_X + 6].copy()
+
+    @property
+    def v(self) -> np.ndarray:
+        """x_r' (6,)."""
+        return self.state[kernels.ST_V:kernels.ST_V + 6].copy()
 
     def reset(self) -> None:
-        self.x = np.zeros(6)
-        self.v = np.zeros(6)
-        self._checked = None
+        self.state[:] = 0.0
 
     def step(self, wrench_base: np.ndarray) -> Reference:
         """Advance one period under `wrench_base` (6,) held over it; return the reference."""
-        xs, vs, acc = [], [], []
-        for (a00, a01, a10, a11, b0, b1, B, K, M, on), x0, v0, w in zip(
-                self._coef, self.x.tolist(), self.v.tolist(), wrench_base.tolist()):
-            w = w if on else 0.0
-            x1 = a00 * x0 + a01 * v0 + b0 * w
-            v1 = a10 * x0 + a11 * v0 + b1 * w
-            xs.append(x1)
-            vs.append(v1)
-            acc.append((w - B * v1 - K * x1) / M)
-        x, v = np.array(xs), np.array(vs)
-        clamped = None
-        over = [i for i, (xi, lim) in enumerate(zip(xs, self.config.limits)) if abs(xi) > lim]
-        if over:
-            i = over[0]
-            clamped = f"{AXES[i]} offset limited to +-{self.config.limits[i]:g} {UNITS[i]}"
-            x = np.clip(x, -self._limits, self._limits)
-        if not self._surely_reachable(x.tolist() if over else xs):
-            lengths = self.geometry.leg_lengths(self._home + x).tolist()
-            reason = self.geometry.stroke_violation(lengths, self.config.workspace_margin)
-            if reason:
-                clamped = reason
-                x = self._clamp(x)
-            else:
-                self._remember_margin(x, lengths)
-        if clamped:
-            v, acc = np.zeros(6), np.zeros(6)
-        self.x, self.v = x, v
-        return Reference(self._home + x, v, np.asarray(acc), clamped)
+        out = np.empty(kernels.N_OUT)
+        g = self.geometry
+        kernels.step(self.coef, self.limits, self.home, self.prm, g.a, g.b, self.state,
+                     np.asarray(wrench_base, dtype=float), out)
+        return Reference(out[:6], out[6:12], out[12:18], self.clamp_message(out[18:]))
 
-    def _remember_margin(self, x: np.ndarray, lengths: list[float]) -> None:
-        """Store how far the legs (`lengths` at the reference x, just checked) are from
-        their limits."""
-        lo = self.geometry.min_length + self.config.workspace_margin
-        hi = self.geometry.max_length - self.config.workspace_margin
-        self._checked = (x.tolist(), min(min(lengths) - lo, hi - max(lengths)))
-
-    def _surely_reachable(self, xs: list[float]) -> bool:
-        """True when no leg can have reached its limit since the last full check.
-
-        A leg's length changes by at most |dp|_1 + r_b |dtheta|_1 (r_b: the largest
-        platform-joint radius), so a reference that moved less than the stored margin
-        needs no inverse kinematics; this spares the check on almost every tick.
-        """
-        if self._checked is None:
-            return False
-        ref, margin = self._checked
-        moved = (abs(xs[0] - ref[0]) + abs(xs[1] - ref[1]) + abs(xs[2] - ref[2])
-                 + self._rb * (abs(xs[3] - ref[3]) + abs(xs[4] - ref[4]) + abs(xs[5] - ref[5])))
-        return moved < margin
-
-    def _clamp(self, x: np.ndarray) -> np.ndarray:
-        """The point on the segment from the last reference to `x` at the workspace boundary."""
-        lo, hi = 0.0, 1.0
-        for _ in range(20):
-            mid = (lo + hi) / 2
-            trial = self.x + mid * (x - self.x)
-            if self.geometry.workspace_violation(self._home + trial, self.config.workspace_margin):
-                hi = mid
-            else:
-                lo = mid
-        return self.x + lo * (x - self.x)
+    def clamp_message(self, clamp: np.ndarray) -> str | None:
+        """Why the kernel held the reference (its clamp fields: code, index, info (3,))."""
+        code, index = int(clamp[0]), int(clamp[1])
+        if code == kernels.AXIS_LIMIT:
+            return f"{AXES[index]} offset limited to +-{self.config.limits[index]:g} {UNITS[index]}"
+        if code == kernels.STROKE_LIMIT:
+            return stroke_message(index, clamp[2:5])
+        return None

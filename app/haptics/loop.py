@@ -1,14 +1,18 @@
-"""The haptic tick: the unit every run is built from.
+"""The haptic tick: the one control period every run is built from.
 
-    read legs and F/T -> FK -> hand wrench (+ feedback) -> admittance -> controller
-    -> safety -> actuator faults -> leg forces -> device
+    read legs and F/T -> checks -> FK -> hand wrench (+ feedback) -> reference
+    (admittance, or a trajectory) -> controller -> safety -> faults -> f_d
+    -> leg forces -> device
 
-`HapticLoop.tick()` runs one control period and returns a `HapticSample`. It
-never raises for what the device or the numbers do: FK failures, NaNs, the
-pose leaving the workspace, overspeed and device errors trip the safety
-supervisor (hold, then forces off) and are reported in the sample. Headless
-runs call `tick()` as fast as they can; `run(..., pace=True)` keeps to the wall
-clock. Deterministic given the device's seed and the operator.
+The numeric path is compiled (`app.core.tick.sense`, the controller's kernel,
+`app.core.tick.act`); this class does the device I/O, the operator's hand and
+the words of the safety events. `HapticLoop.tick()` runs one control period
+and returns a `HapticSample`. It never raises for what the device or the
+numbers do: FK failures, NaNs, the pose leaving the workspace, overspeed and
+device errors trip the safety supervisor (hold, then forces off) and are
+reported in the sample. Headless runs call `tick()` as fast as they can;
+`run(..., pace=True)` keeps to the wall clock. Deterministic given the
+device's seed and the operator.
 """
 
 from __future__ import annotations
@@ -17,58 +21,107 @@ import contextlib
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
-from app.control.controllers import ControlOutput
+from app.control.controllers import (
+    Controller,
+    ControlOutput,
+    SlidingModeController,
+    not_finite_message,
+    output_from,
+)
 from app.control.faults import NO_FAULTS, Disturbance, FaultSet, FaultState
+from app.core import sliding_mode as sm
+from app.core import tick as core
 from app.device import HapticDevice
 from app.errors import HapticTeleopError
 from app.haptics.admittance import Admittance, Reference
-from app.haptics.safety import OFF, SafetySupervisor
+from app.haptics.safety import OFF, SafetySupervisor, motion_message
 from app.haptics.wrench import HandleWrench
-from app.kinematics import KinematicsError, StewartGeometry
+from app.kinematics import KinematicsError, StewartGeometry, fk_failure, stroke_message
 
 _ZERO6 = np.zeros(6)
+_ZERO6.setflags(write=False)
+FK_TOLERANCE = 1e-10  # [m] on every leg-length residual, each tick
+
+# A reference trajectory: t [s] -> (X_d, dX_d/dt, d2X_d/dt2), each (6,).
+Trajectory = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+# The control output inside the sample buffer.
+_S_CONTROL = core.N_SAMPLE
+_N_BUFFER = core.N_SAMPLE + sm.N_OUT
 
 
-@dataclass(frozen=True)
 class HapticSample:
-    """What one tick saw and did. Frames: base unless named; legs in index order 0..5."""
+    """What one tick saw and did. Frames: base unless named; legs in index order 0..5.
 
-    t: float                      # loop time [s]
-    pose: np.ndarray              # measured pose (FK of the leg lengths)
-    reference: Reference          # admittance reference X_d, its rate and acceleration
-    wrench_sensor: np.ndarray     # raw F/T reading, sensor frame [N, N m]
-    wrench_hand: np.ndarray       # the hand's wrench after tare, base frame
-    wrench_feedback: np.ndarray   # force feedback added to the admittance input
-    control: ControlOutput | None
-    tau_command: np.ndarray       # leg forces after the safety limits [N]
-    tau_applied: np.ndarray       # what the (faulty) actuators deliver [N]
-    faults: FaultState
-    safety_state: str             # running | holding | off
-    safety_reason: str | None
-    overload: bool                # the F/T sensor flagged an overload
-    handle_offset: np.ndarray     # measured pose - home: where the handle is [m, rad]
+    t: loop time [s]; pose: measured pose (FK of the leg lengths); reference: X_d,
+    its rate and acceleration; wrench_sensor: raw F/T reading, sensor frame [N, N m];
+    wrench_hand: the hand's wrench after tare, base frame; wrench_feedback: force
+    feedback added to the admittance input; control: the controller's output (None
+    when it did not run); tau_command: leg forces after the safety limits [N];
+    tau_applied: what the (faulty) actuators deliver, plus f_d's leg forces [N];
+    faults; safety_state: running | holding | off; overload: the F/T sensor flagged
+    an overload; handle_offset: measured pose - home [m, rad]. The arrays are views
+    of one buffer the tick wrote; a sample is never written again.
+    """
+
+    __slots__ = ("t", "_b", "safety_state", "safety_reason", "overload", "_controlled",
+                 "_clamped")
+
+    def __init__(self, t: float, buffer: np.ndarray, safety_state: str,
+                 safety_reason: str | None, overload: bool, controlled: bool,
+                 clamped: str | None) -> None:
+        self.t, self._b = t, buffer
+        self.safety_state, self.safety_reason, self.overload = (safety_state, safety_reason,
+                                                                overload)
+        self._controlled, self._clamped = controlled, clamped
+
+    def _v(self, start: int) -> np.ndarray:
+        return self._b[start:start + 6]
+
+    pose = property(lambda self: self._v(core.S_POSE))
+    wrench_sensor = property(lambda self: self._v(core.S_WRENCH_SENSOR))
+    wrench_hand = property(lambda self: self._v(core.S_HAND))
+    wrench_feedback = property(lambda self: self._v(core.S_FEEDBACK))
+    tau_command = property(lambda self: self._v(core.S_TAU_CMD))
+    tau_applied = property(lambda self: self._v(core.S_TAU_APPLIED))
+    handle_offset = property(lambda self: self._v(core.S_HANDLE_OFFSET))
+
+    @property
+    def reference(self) -> Reference:
+        return Reference(self._v(core.S_REF_POSE), self._v(core.S_REF_VEL),
+                         self._v(core.S_REF_ACC), self._clamped)
+
+    @property
+    def control(self) -> ControlOutput | None:
+        return output_from(self._b[_S_CONTROL:]) if self._controlled else None
+
+    @property
+    def faults(self) -> FaultState:
+        return FaultState(self.t, self._v(core.S_RHO), self._v(core.S_BIAS),
+                          tuple(bool(f) for f in self._v(core.S_FAULTY)))
 
     @property
     def tracking_error(self) -> np.ndarray:
-        """Admittance reference - measured pose (6,)."""
-        return self.reference.pose - self.pose
+        """Reference - measured pose (6,)."""
+        return self._v(core.S_REF_POSE) - self._v(core.S_POSE)
 
 
 class HapticLoop:
     """One haptic device under admittance control with a fault-tolerant inner loop.
 
     operator: an `app.haptics.operators` model pushing a simulated handle, or None.
+    trajectory: when given, the reference comes from it instead of the admittance
+    (the reproduction's tracking runs; `app.control.tracking`).
     """
 
-    def __init__(self, device: HapticDevice, geometry: StewartGeometry, controller,
-                 admittance: Admittance, handle_wrench: HandleWrench,
+    def __init__(self, device: HapticDevice, geometry: StewartGeometry, controller: Controller,
+                 admittance: Admittance | None, handle_wrench: HandleWrench,
                  faults: FaultSet = NO_FAULTS, disturbance: Disturbance | None = None,
                  operator=None, safety: SafetySupervisor | None = None,
-                 settle_time: float = 0.3, tare_time: float = 0.1) -> None:
+                 settle_time: float = 0.3, tare_time: float = 0.1,
+                 trajectory: Trajectory | None = None) -> None:
         self.device, self.geometry, self.controller = device, geometry, controller
         self.admittance, self.handle_wrench = admittance, handle_wrench
         self.faults = faults
@@ -76,18 +129,36 @@ class HapticLoop:
         self.operator = operator
         self.safety = safety or SafetySupervisor()
         self.settle_time, self.tare_time = settle_time, tare_time
+        self.trajectory = trajectory
         self.dt = device.period
         self.t = 0.0
         self.ticks = 0
         self.feedback_enabled = True
         self.last: HapticSample | None = None
-        self._pose = geometry.home.copy()
-        self._velocity = np.zeros(6)
-        self._lengths = None
-        self._leg_velocity = np.zeros(6)
-        self._jacobian = None
-        self._fk_lengths: list[float] | None = None  # the lengths the pose was solved for
-        self.hand_wrench_applied = _ZERO6  # what the simulated hand pushed with last tick
+        self.hand_wrench_applied: np.ndarray = _ZERO6  # what the simulated hand pushed with
+        self.ls = np.zeros(core.N_LS)                # pose, leg velocity, lengths, FK lengths
+        self.ls[core.LS_POSE:core.LS_POSE + 6] = geometry.home
+        self.J = np.zeros((6, 6))                    # Jacobian at the pose while LS_HAVE_J
+        self._geo = np.array([geometry.min_length, geometry.max_length, FK_TOLERANCE])
+        self._home = np.array(geometry.home)
+        self._ref_in = np.zeros(18)
+        self._velocity = np.zeros(6)                 # x2_hat: the handle's velocity
+        self._handle = handle_wrench.packed()
+        self._no_admittance = (np.zeros((6, 10)), np.zeros(6), np.zeros(4), np.zeros(20))
+
+    @property
+    def disturbance(self) -> Disturbance:
+        return self._disturbance
+
+    @disturbance.setter
+    def disturbance(self, value: Disturbance) -> None:
+        self._disturbance = value
+        self._fd = np.array([1.0 if value.enabled else 0.0, value.amplitude, value.omega])
+
+    @property
+    def pose(self) -> np.ndarray:
+        """The measured pose of the last tick (6,)."""
+        return self.ls[core.LS_POSE:core.LS_POSE + 6].copy()
 
     # -- start ------------------------------------------------------------------
     def reset(self, pose=None) -> None:
@@ -97,13 +168,15 @@ class HapticLoop:
         """
         self.device.reset(pose)
         self.safety.reset()
-        self.admittance.reset()
-        self._lengths = self.device.read_leg_lengths()
+        if self.admittance is not None:
+            self.admittance.reset()
+        lengths = self.device.read_leg_lengths()
+        self.ls[core.LS_LENGTHS:core.LS_LENGTHS + 6] = lengths
         try:
-            self._pose = self.geometry.forward(self._lengths, guess=pose)
+            self.ls[core.LS_POSE:core.LS_POSE + 6] = self.geometry.forward(lengths, guess=pose)
         except KinematicsError as exc:
             self.safety.trip(0.0, f"forward kinematics failed at reset: {exc}")
-        self.controller.reset(self._pose)
+        self.controller.reset(self.pose)
         self._velocity = np.zeros(6)
         hold = self.geometry.home if pose is None else np.asarray(pose, float)
         n_settle = int(round(self.settle_time / self.dt))
@@ -113,14 +186,15 @@ class HapticLoop:
         faults, self.faults = self.faults, NO_FAULTS
         try:
             for k in range(n_settle + n_tare):
-                self._tick(hold_at=hold)
+                sample = self._tick(hold_at=hold)
                 if k >= n_settle:
-                    readings.append(self.last.wrench_sensor)
+                    readings.append(sample.wrench_sensor)
         finally:
             self.operator, self.faults = operator, faults
         if readings:
-            self.handle_wrench.tare(np.array(readings), self._pose)
-        self.admittance.reset()
+            self.handle_wrench.tare(np.array(readings), self.pose)
+        if self.admittance is not None:
+            self.admittance.reset()
         self.t = 0.0
         self.ticks = 0
 
@@ -133,85 +207,87 @@ class HapticLoop:
         return sample
 
     def _tick(self, feedback_base=None, hold_at=None) -> HapticSample:
-        t, dt, safety = self.t, self.dt, self.safety
-        control = None
-        wrench_sensor, overload = _ZERO6, False
+        t, dt, safety, ls = self.t, self.dt, self.safety, self.ls
+        buf = np.empty(_N_BUFFER)
+        wrench, overload, read_ok = _ZERO6, False, True
         try:
-            lengths = self.device.read_leg_lengths()
+            lengths = _f64(self.device.read_leg_lengths())
             reading = self.device.read_wrench()
-            wrench_sensor, overload = reading.wrench_sensor, reading.any_overload
-            if not safety.running:  # only the damped hold needs the legs' velocity
-                self._leg_velocity += 0.2 * ((lengths - self._lengths) / dt
-                                             - self._leg_velocity)
-            self._lengths = lengths
+            wrench, overload = _f64(reading.wrench_sensor), reading.any_overload
         except HapticTeleopError as exc:
             safety.trip(t, f"device read failed: {exc}")
-            lengths = self._lengths
-        if safety.running:
-            reason = self._measure(lengths, wrench_sensor)
-            if reason:
-                safety.trip(t, reason)
-        pose = self._pose
-        feedback = _ZERO6 if feedback_base is None or not self.feedback_enabled else feedback_base
-        hand = _ZERO6
-        if safety.running:
-            hand = self.handle_wrench.hand_wrench_base(wrench_sensor, pose)
-        if hold_at is not None:
-            ref = Reference(hold_at, _ZERO6, _ZERO6)
-        elif safety.running:
-            ref = self.admittance.step(hand + feedback)
-        else:
-            ref = Reference(pose, _ZERO6, _ZERO6)
-        if safety.running:
-            try:
-                J = self._jacobian
-                if J is None:
-                    _, J = self.geometry.lengths_and_jacobian(pose)
-                    self._jacobian = J  # at this pose: the next tick's FK starts here
-                control = self.controller.step(dt, pose, ref.pose, ref.velocity,
-                                               ref.acceleration, J)
-                self._velocity = control.x2_hat
-                reason = safety.check_motion(control.x2_hat.tolist())
-                if reason:
-                    safety.trip(t, reason)
-            except HapticTeleopError as exc:
-                safety.trip(t, f"controller failed: {exc}")
-        if safety.running and control is not None:
-            tau, _ = safety.limit(dt, control.tau)
-            if self.disturbance.enabled:
-                tau = tau + np.linalg.solve(J.T, -self.disturbance.generalized(t))
-        else:
-            tau = safety.safe_forces(t, self._leg_velocity)
-        fault_state = self.faults.state(t)
-        applied = tau
-        if safety.state != OFF and any(fault_state.faulty):
-            applied = (1.0 - fault_state.rho) * tau + fault_state.bias
-        self._actuate(t, applied)
-        sample = HapticSample(t, pose, ref, wrench_sensor, hand, feedback, control, tau, applied,
-                              fault_state, safety.state, safety.last_reason, overload,
-                              pose - self.geometry.home)
+            lengths, wrench, read_ok = ls[core.LS_LENGTHS:core.LS_LENGTHS + 6].copy(), _ZERO6, False
+        feedback = _ZERO6 if feedback_base is None or not self.feedback_enabled else _f64(
+            feedback_base)
+        mode = self._reference_mode(t, hold_at)
+        adm = self.admittance
+        coef, limits, prm, state = ((adm.coef, adm.limits, adm.prm, adm.state) if adm is not None
+                                    else self._no_admittance)
+        g = self.geometry
+        code = core.sense(g.a, g.b, self._geo, self._home, ls, self.J, safety.ss, self._handle,
+                          self.handle_wrench.bias, coef, limits, prm, state, mode, read_ok, t, dt,
+                          lengths, wrench, feedback, self._ref_in, buf)
+        if code != core.TRIP_NONE:
+            safety.tripped(t, self._trip_message(code, buf, lengths))
+        controlled = safety.running and self._control(t, dt, buf)
+        x2_hat = buf[_S_CONTROL + sm.OUT_X2:_S_CONTROL + sm.OUT_X2 + 6]
+        if controlled:
+            self._velocity = x2_hat
+        result = core.act(safety.prm, safety.ss, t, dt, controlled, x2_hat,
+                          buf[_S_CONTROL + sm.OUT_TAU:_S_CONTROL + sm.OUT_TAU + 6], self._fd,
+                          self.J, ls, *self.faults.packed, buf)
+        if result & core.HOLD_ENDED:
+            safety.hold_ended(t)
+        if result & 0xFF:
+            safety.tripped(t, self._trip_message(result & 0xFF, buf, lengths))
+        self._actuate(t, buf[core.S_TAU_APPLIED:core.S_TAU_APPLIED + 6])
+        clamped = None
+        if adm is not None and buf[core.S_CLAMP] != 0.0:
+            clamped = adm.clamp_message(buf[core.S_CLAMP:core.S_CLAMP + 5])
+        sample = HapticSample(t, buf, safety.state, safety.last_reason, overload, controlled,
+                              clamped)
         self.last = sample
         return sample
 
-    def _measure(self, lengths, wrench_sensor) -> str | None:
-        """FK and the input checks; updates the pose, or returns why it cannot."""
-        values = lengths.tolist()
-        if not math.isfinite(sum(values) + sum(wrench_sensor.tolist())):
-            return "non-finite leg length or F/T reading (NaN)"
-        # FK converges onto the measured lengths, so the stroke check needs no pose.
-        reason = self.geometry.stroke_violation(values)
-        if reason:
-            return f"platform left the workspace: {reason}"
-        if values == self._fk_lengths and self._jacobian is not None:
-            return None  # the same encoder counts as last tick: the same pose and Jacobian
+    def _reference_mode(self, t: float, hold_at) -> int:
+        if hold_at is not None:
+            self._ref_in[:6] = hold_at
+            return core.HOLD
+        if self.trajectory is not None:
+            xd, vd, ad = self.trajectory(t)
+            self._ref_in[:6], self._ref_in[6:12], self._ref_in[12:] = xd, vd, ad
+            return core.TRAJECTORY
+        return core.ADMITTANCE
+
+    def _control(self, t: float, dt: float, buf: np.ndarray) -> bool:
+        """The controller's step into buf; False (and a trip) when it cannot compute."""
+        pose = buf[core.S_POSE:core.S_POSE + 6]
+        xd, vd = buf[core.S_REF_POSE:core.S_REF_POSE + 6], buf[core.S_REF_VEL:core.S_REF_VEL + 6]
+        ad = buf[core.S_REF_ACC:core.S_REF_ACC + 6]
+        out = buf[_S_CONTROL:]
+        controller = self.controller
         try:
-            self._pose = self.geometry.forward(lengths, guess=self._pose, tol=1e-10,
-                                               guess_jacobian=self._jacobian)
-        except KinematicsError as exc:
-            return str(exc)
-        self._fk_lengths = values
-        self._jacobian = None  # to be evaluated at the new pose
-        return None
+            if isinstance(controller, SlidingModeController):  # compiled: no Python objects
+                if controller.step_into(dt, pose, xd, vd, ad, self.J, out) != sm.OK:
+                    raise HapticTeleopError(not_finite_message(pose))
+            else:
+                _write_output(controller.step(dt, pose, xd, vd, ad, self.J.copy()), out)
+        except HapticTeleopError as exc:
+            self.safety.trip(t, f"controller failed: {exc}")
+            return False
+        return True
+
+    def _trip_message(self, code: int, buf: np.ndarray, lengths: np.ndarray) -> str:
+        info = buf[core.S_TRIP_INFO:core.S_TRIP_INFO + 3]
+        if code == core.TRIP_NOT_FINITE:
+            return "non-finite leg length or F/T reading (NaN)"
+        if code == core.TRIP_STROKE:
+            leg = int(buf[core.S_CLAMP_INDEX])
+            return f"platform left the workspace: {stroke_message(leg, info)}"
+        if code == core.TRIP_FK:
+            return fk_failure(lengths)
+        motion = code - core.TRIP_VELOCITY_NOT_FINITE + 1  # app.core.safety MOTION_*
+        return motion_message(motion, float(info[0]), self.safety.config) or f"trip {code}"
 
     def _actuate(self, t: float, tau: np.ndarray) -> None:
         device = self.device
@@ -223,7 +299,7 @@ class HapticLoop:
             if device.supports_virtual_hand:
                 wrench = None
                 if self.operator is not None:
-                    offset = self._pose - self.geometry.home
+                    offset = self.ls[core.LS_POSE:core.LS_POSE + 6] - self._home
                     wrench = self.operator.hand_wrench(t, offset, self._velocity)
                 w = _ZERO6 if wrench is None else wrench
                 if not math.isfinite(sum(w.tolist())):
@@ -251,3 +327,20 @@ class HapticLoop:
                 if delay > 0:
                     time.sleep(delay)
 
+
+def _f64(x) -> np.ndarray:
+    """x as a float64 array the kernels take (no copy when it already is one)."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.flags.c_contiguous \
+            and x.flags.writeable:
+        return x
+    return np.array(x, dtype=float)
+
+
+def _write_output(c: ControlOutput, out: np.ndarray) -> None:
+    """A Python controller's output into the sample buffer (`app.core.sliding_mode` OUT_*)."""
+    out[sm.OUT_F:sm.OUT_F + 6] = c.F
+    out[sm.OUT_TAU:sm.OUT_TAU + 6] = c.tau
+    out[sm.OUT_S:sm.OUT_S + 6] = c.s
+    out[sm.OUT_X2:sm.OUT_X2 + 6] = c.x2_hat
+    out[sm.OUT_X3:sm.OUT_X3 + 6] = c.x3_hat
+    out[sm.OUT_SAT:sm.OUT_SAT + 6] = c.saturated

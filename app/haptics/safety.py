@@ -12,10 +12,11 @@ never raises: the reason goes into `events`.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
+
+from app.core import safety as kernels
 
 RUNNING, HOLDING, OFF = "running", "holding", "off"
 
@@ -37,68 +38,82 @@ class SafetyEvent:
     state: str        # the state it led to
 
 
-@dataclass
 class SafetySupervisor:
-    config: SafetyConfig = SafetyConfig()
-    state: str = RUNNING
-    events: list[SafetyEvent] = field(default_factory=list)
+    """The loop's safety state and its limits (kernels in `app.core.safety`).
 
-    def __post_init__(self) -> None:
-        self._tau_hold = np.zeros(6)
-        self._t_trip = 0.0
+    ss: the packed state the tick's kernels update in place; events: what happened,
+    with the reasons in words.
+    """
+
+    def __init__(self, config: SafetyConfig = SafetyConfig()) -> None:
+        self.config = config
+        self.events: list[SafetyEvent] = []
+        self.ss = np.zeros(kernels.N_SS)
+        self.prm = np.array([config.max_leg_force, config.max_linear_speed,
+                             config.max_angular_speed, config.hold_time, config.hold_damping,
+                             config.hold_average_time], dtype=float)
+
+    @property
+    def state(self) -> str:
+        """running | holding | off."""
+        return _STATES[int(self.ss[kernels.SS_CODE])]
 
     def reset(self) -> None:
-        self.state = RUNNING
+        self.ss[:] = 0.0
         self.events.clear()
-        self._tau_hold = np.zeros(6)
 
     @property
     def running(self) -> bool:
-        return self.state == RUNNING
+        return self.ss[kernels.SS_CODE] == kernels.RUNNING
 
     @property
     def last_reason(self) -> str | None:
         return self.events[-1].reason if self.events else None
 
     def trip(self, t: float, reason: str) -> None:
-        """Go to the safe state (once; later trips while safe are recorded only if new)."""
-        if self.state == RUNNING:
-            self.state = HOLDING
-            self._t_trip = t
+        """Go to the safe state (once; later trips while safe are not recorded)."""
+        if kernels.trip(self.ss, t):
             self.events.append(SafetyEvent(t, reason, HOLDING))
+
+    def tripped(self, t: float, reason: str) -> None:
+        """Record the reason of a trip the tick's kernels made at time t."""
+        self.events.append(SafetyEvent(t, reason, HOLDING))
+
+    def hold_ended(self, t: float) -> None:
+        """Record that the hold time ended at t and forces went off."""
+        self.events.append(SafetyEvent(t, "hold time over: forces off", OFF))
 
     def check_motion(self, velocity) -> str | None:
         """A reason when the platform moves faster than allowed or a value is not finite."""
-        if not all(math.isfinite(v) for v in velocity):
-            return "non-finite platform velocity estimate (NaN)"
-        lin = math.sqrt(sum(v * v for v in velocity[:3]))
-        if lin > self.config.max_linear_speed:
-            return (f"platform speed {lin:.3f} m/s above the limit "
-                    f"{self.config.max_linear_speed} m/s")
-        ang = max(abs(v) for v in velocity[3:])
-        if ang > self.config.max_angular_speed:
-            return (f"platform angular rate {ang:.2f} rad/s above the limit "
-                    f"{self.config.max_angular_speed} rad/s")
-        return None
+        info = np.empty(3)
+        code = kernels.check_motion(self.prm, np.asarray(velocity, dtype=float), info)
+        return motion_message(code, float(info[0]), self.config)
 
     def limit(self, dt: float, tau: np.ndarray) -> tuple[np.ndarray, tuple[bool, ...]]:
         """Clip running leg forces to the limit and learn the hold forces from them."""
-        lim = self.config.max_leg_force
-        saturated = tuple(abs(x) > lim for x in tau.tolist())
-        if any(saturated):
-            tau = np.clip(tau, -lim, lim)
-        a = min(1.0, dt / self.config.hold_average_time)
-        self._tau_hold += a * (tau - self._tau_hold)
-        return tau, saturated
+        tau, saturated = np.array(tau, dtype=float), np.empty(6)
+        kernels.limit(self.prm, self.ss, dt, tau, saturated)
+        return tau, tuple(bool(x) for x in saturated)
 
     def safe_forces(self, t: float, leg_velocity: np.ndarray) -> np.ndarray:
         """Leg forces of the safe state at time t: damped hold, then zero (state `off`)."""
-        if self.state == HOLDING and t - self._t_trip >= self.config.hold_time:
-            self.state = OFF
-            self.events.append(SafetyEvent(t, "hold time over: forces off", OFF))
-        if self.state == OFF:
-            return np.zeros(6)
-        v = np.nan_to_num(np.asarray(leg_velocity, float))
-        tau = self._tau_hold - self.config.hold_damping * v
-        lim = self.config.max_leg_force
-        return np.clip(np.nan_to_num(tau), -lim, lim)
+        tau = np.empty(6)
+        if kernels.safe_forces(self.prm, self.ss, t, np.asarray(leg_velocity, dtype=float), tau):
+            self.hold_ended(t)
+        return tau
+
+
+_STATES = {kernels.RUNNING: RUNNING, kernels.HOLDING: HOLDING, kernels.OFF: OFF}
+
+
+def motion_message(code: int, value: float, config: SafetyConfig) -> str | None:
+    """The words for a `app.core.safety.check_motion` result (None when it is fine)."""
+    if code == kernels.MOTION_NOT_FINITE:
+        return "non-finite platform velocity estimate (NaN)"
+    if code == kernels.MOTION_LINEAR:
+        return (f"platform speed {value:.3f} m/s above the limit "
+                f"{config.max_linear_speed} m/s")
+    if code == kernels.MOTION_ANGULAR:
+        return (f"platform angular rate {value:.2f} rad/s above the limit "
+                f"{config.max_angular_speed} rad/s")
+    return None

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from app.core import tick
 from app.dynamics import GRAVITY
 from app.kinematics import rotation
 
@@ -38,27 +39,23 @@ class HandleWrench:
 
     def weight_sensor(self, R: np.ndarray) -> np.ndarray:
         """The handle's weight as the sensor reads it at rotation R, sensor frame (6,)."""
-        return np.array(self._weight_sensor(R.tolist()))
-
-    def _weight_sensor(self, R: list) -> list[float]:
-        # f = R.T [0, 0, -m g]; torque c x f with c = (0, 0, h). Plain floats: this runs at 1 kHz.
-        mg, h = self.handle_mass * self.gravity, self.com_height
-        fx, fy, fz = -mg * R[2][0], -mg * R[2][1], -mg * R[2][2]
-        return [fx, fy, fz, -h * fy, h * fx, 0.0]
+        out = np.empty(6)
+        tick.handle_weight_sensor(self.packed(), np.ascontiguousarray(R, dtype=float).ravel(),
+                                  out)
+        return out
 
     def tare(self, readings_sensor: np.ndarray, pose: np.ndarray) -> None:
         """Set the bias from readings (n, 6) taken at rest at `pose` with the handle untouched."""
         mean = np.mean(np.atleast_2d(readings_sensor), axis=0)
         self.bias = mean - self.weight_sensor(rotation(pose[3:6]))
 
+    def packed(self) -> np.ndarray:
+        """[mass, COM height, gravity] for `app.core.tick.hand_wrench_base`."""
+        return np.array([self.handle_mass, self.com_height, self.gravity], dtype=float)
+
     def hand_wrench_base(self, reading_sensor: np.ndarray, pose: np.ndarray) -> np.ndarray:
         """The hand's wrench [fx, fy, fz, mx, my, mz] in the base frame (6,)."""
-        R = rotation(pose[3:6]).tolist()
-        w = [r - b - g for r, b, g in zip(reading_sensor.tolist(), self.bias.tolist(),
-                                          self._weight_sensor(R))]
-        return np.array([R[0][0] * w[0] + R[0][1] * w[1] + R[0][2] * w[2],
-                         R[1][0] * w[0] + R[1][1] * w[1] + R[1][2] * w[2],
-                         R[2][0] * w[0] + R[2][1] * w[1] + R[2][2] * w[2],
-                         R[0][0] * w[3] + R[0][1] * w[4] + R[0][2] * w[5],
-                         R[1][0] * w[3] + R[1][1] * w[4] + R[1][2] * w[5],
-                         R[2][0] * w[3] + R[2][1] * w[4] + R[2][2] * w[5]])
+        out = np.empty(6)
+        tick.hand_wrench_base(self.packed(), self.bias, np.asarray(reading_sensor, dtype=float),
+                              np.asarray(pose, dtype=float), out)
+        return out

@@ -12,6 +12,13 @@ after the window):
 - `haptic`: the haptic loop after its reset (settle and tare) under Table 9's
   seeded operator, F/T noise seed 9, nominal "identified", f_d off; and one run
   with f_d on (`haptic-fd`), where the old loop let the faults scale f_d.
+The encoders and the F/T sensor are made fine (2^40 counts over the stroke,
+1e-12 N and N m per count): with the real 4096 counts the closed loop jumps by a
+whole count (7.3 um of leg) wherever a length sits within rounding of a count
+boundary, so two correct implementations that differ in the last bit (a BLAS
+kernel's summation order, which differs between CPUs) part by millimetres after
+a second. Fine quantization keeps the comparison on the arithmetic.
+
 Every tenth tick (EVERY; all ticks would take 17 MB): pose, tau (commanded),
 tau_applied, x2_hat, x3_hat, s; a deviation at any tick shows within ten.
 """
@@ -34,6 +41,16 @@ DURATION = 2.0   # [s]
 EVERY = 10       # ticks between stored samples
 
 
+def fine_description():
+    """The default device with fine encoders and F/T resolution (see the docstring)."""
+    from app.device_file import DeviceDescription
+
+    desc = DeviceDescription.default()
+    return dataclasses.replace(
+        desc, actuator=dataclasses.replace(desc.actuator, position_counts=2**40),
+        sensor=dataclasses.replace(desc.sensor, force_resolution=1e-12, torque_resolution=1e-12))
+
+
 def shifted(name: str):
     from app.control.faults import PRESETS as FAULTS
     from app.control.faults import FaultSet
@@ -47,12 +64,11 @@ def tracking(controller: str, preset: str) -> dict:
     from app.control.faults import Disturbance
     from app.control.gains import PRESETS as GAINS
     from app.control.tracking import run_tracking
-    from app.device_file import DeviceDescription
     from app.devices.simulated import SimulatedDevice
     from app.dynamics import nominal_model
     from app.kinematics import StewartGeometry
 
-    desc = DeviceDescription.default()
+    desc = fine_description()
     device = SimulatedDevice(desc, ft_noise=False)
     ctrl = make_controller(controller, GAINS["simulation"], nominal_model(desc, "rigid-top"),
                            device.period, leg_force_limit=desc.actuator.max_force)
@@ -64,12 +80,11 @@ def tracking(controller: str, preset: str) -> dict:
 
 def haptic(controller: str, preset: str, disturbance: bool = False) -> dict:
     from app.control.gains import PRESETS as GAINS
-    from app.device_file import DeviceDescription
     from app.devices.simulated import SimulatedDevice
     from app.haptics.stack import HapticConfig, build_loop
     from app.haptics.table9 import Table9Settings, operator
 
-    desc = DeviceDescription.default()
+    desc = fine_description()
     device = SimulatedDevice(desc, seed=9)
     config = HapticConfig(controller=controller, gains=GAINS["simulation"],
                           faults=shifted(preset), disturbance=disturbance)

@@ -1,4 +1,5 @@
-"""Controllers: the surface in plain floats, one interface, a double-integrator loop."""
+"""Controllers: the compiled surface against its reference form, one interface, a
+double-integrator loop."""
 
 import numpy as np
 import pytest
@@ -7,7 +8,8 @@ from hypothesis import strategies as st
 
 from app.control.controllers import CONTROLLERS, ControlOutput, make_controller
 from app.control.gains import PRESETS
-from app.control.surface import SurfaceConstants, equivalent_acceleration, surface, surface_terms
+from app.control.surface import equivalent_acceleration, surface
+from app.dynamics import ConstantDynamics
 from app.errors import InputError
 
 G = PRESETS["simulation"]
@@ -15,20 +17,22 @@ small = st.floats(min_value=-0.5, max_value=0.5, allow_nan=False)
 
 
 @given(e=small, ed=small, xdd=small)
-def test_surface_terms_equal_the_vectorized_forms(e, ed, xdd):
-    s, a = surface_terms(SurfaceConstants(G), e, ed, xdd)
-    assert s == pytest.approx(float(surface(e, ed, G)), rel=1e-12, abs=1e-15)
-    assert a == pytest.approx(float(equivalent_acceleration(e, ed, xdd, G)), rel=1e-12, abs=1e-15)
+def test_compiled_surface_and_equivalent_acceleration_equal_the_reference_forms(e, ed, xdd):
+    """Unit mass, no observer (NFTSMC from rest, so x2_hat = 0 and e_dot = Xd_dot) and
+    a zero reaching law: the kernel's F is a_eq and its s is eq. 25."""
+    c = make_controller("nftsmc", G.replace(k1=1e-300, k2=1e-300), ConstantDynamics(
+        np.eye(6), np.zeros(6)), 1e-3)
+    c.reset(np.zeros(6))
+    e6, ed6 = np.full(6, e), np.full(6, ed)
+    out = c.step(1e-3, np.zeros(6), e6, ed6, np.full(6, xdd), np.eye(6))
+    assert out.s == pytest.approx(surface(e6, ed6, G), rel=1e-12, abs=1e-15)
+    assert pytest.approx(equivalent_acceleration(e6, ed6, np.full(6, xdd), G),
+                                  rel=1e-12, abs=1e-12) == out.F
 
 
-class DoubleIntegrator:
-    """Nominal model M = m I, V = 0, G = 0 (stand-in for tests)."""
-
-    def __init__(self, m=0.5):
-        self.M = np.eye(6) * m
-
-    def terms(self, pose, vel):
-        return self.M, np.zeros(6), np.zeros(6)
+def DoubleIntegrator(m=0.5):
+    """Nominal model M = m I, V = 0, G = 0."""
+    return ConstantDynamics(np.eye(6) * m, np.zeros(6))
 
 
 @pytest.mark.parametrize("name", list(CONTROLLERS))

@@ -39,15 +39,21 @@ def test_g_switches_at_one():
 
 
 @given(s=s_values)
-def test_plain_float_terms_equal_the_vectorized_laws(s):
+def test_compiled_reaching_terms_equal_the_vectorized_laws(s):
+    """The control kernel's term is minus the law's ds/dt (`app.core.sliding_mode`)."""
+    from app.control.controllers import _pack_gains
+    from app.control.gains import Gains
+    from app.core import sliding_mode as sm
+
+    g = Gains(k1=P["k1"], k2=P["k2"], epsilon=P["epsilon"], c=P["c"], eta=P["eta"],
+              r=P["r"], w1=P["w1"], w2=P["w2"])
+    prm = _pack_gains(g, None)
     args = (P["k1"], P["k2"], P["epsilon"], P["c"], P["eta"], P["r"])
-    assert rl.nrl_term(s, *args) == pytest.approx(-float(rl.nrl(s, *args)), rel=1e-12, abs=1e-12)
-    assert rl.nrl_terms([s, -s], *args) == pytest.approx([rl.nrl_term(s, *args),
-                                                          rl.nrl_term(-s, *args)])
-    q = (P["k1"], P["k2"], P["w1"])
-    assert rl.qprl_terms([s], *q)[0] == pytest.approx(-float(rl.qprl(s, *q)), rel=1e-12, abs=1e-12)
-    d = (P["k1"], P["k2"], P["w1"], P["w2"])
-    assert rl.dprl_terms([s], *d)[0] == pytest.approx(-float(rl.dprl(s, *d)), rel=1e-12, abs=1e-12)
+    laws = {sm.NRL: -float(rl.nrl(s, *args)),
+            sm.QPRL: -float(rl.qprl(s, P["k1"], P["k2"], P["w1"])),
+            sm.DPRL: -float(rl.dprl(s, P["k1"], P["k2"], P["w1"], P["w2"]))}
+    for law, expected in laws.items():
+        assert sm.reaching_term(law, prm, s) == pytest.approx(expected, rel=1e-12, abs=1e-12)
 
 
 @pytest.mark.parametrize("sigma", [0.1, 0.01, 0.001])

@@ -9,7 +9,7 @@ import pytest
 from app.control.controllers import CONTROLLERS
 from app.control.reproduce import TableSettings, run_table_controller
 
-SETTINGS = TableSettings(duration=12.0)
+SETTINGS = TableSettings(duration=12.0, plant="haptic", nominal="rigid-top")  # the bounds below
 TRANSLATION, ROTATION = ("x", "y", "z"), ("roll", "pitch", "yaw")
 
 # Fault-free MAE bounds over 0-5 s [m, rad] (measured: Proposed 1.8e-4 m in y from the
