@@ -11,7 +11,7 @@ import argparse
 import importlib
 import sys
 
-from app.errors import InputError, Interrupted
+from app.errors import DeviceError, InputError, Interrupted
 from drivers.errors import DriverInputError
 from sim.errors import SimInputError
 
@@ -77,6 +77,9 @@ def main(argv: list[str] | None = None) -> int:
     except INPUT_ERRORS as exc:
         print(f"haptic-teleop: error: {exc}", file=sys.stderr)
         return 2
+    except DeviceError as exc:  # a device that fails to start or dies: not bad input
+        print(f"haptic-teleop: device error: {exc}", file=sys.stderr)
+        return 1
     except Interrupted as exc:  # the command kept what it had recorded
         print(f"haptic-teleop: {exc}", file=sys.stderr)
         return exc.exit_code

@@ -101,7 +101,7 @@ def _interruptible(out: Path, name: str, show: Callable[[str, float, float], Non
             yield progress
         except Interrupted as exc:
             sys.stderr.write("\n")
-            doc = {"reproducing": name, "outcome": f"interrupted at {exc.t:.1f} s",
+            doc = {"reproducing": name, "outcome": f"interrupted at {exc.t:.3f} s",
                    "controller": where["controller"],
                    "note": "the controllers finished before this one wrote their files"}
             (out / "metrics.json").write_text(json.dumps(doc, indent=1) + "\n")

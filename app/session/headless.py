@@ -67,7 +67,7 @@ def run_scenario(scenario: Scenario, out: Path | None = None,
                            else None)
         except Interrupted as exc:
             interrupted = exc
-            engine.estop(f"interrupted at {exc.t:.1f} s")
+            engine.estop(f"interrupted at {exc.t:.3f} s")
         except BaseException:
             sinks.discard()
             raise
@@ -76,7 +76,7 @@ def run_scenario(scenario: Scenario, out: Path | None = None,
             engine.device.close()  # forces off: the safe state, before anything is written
         metrics = session_metrics(engine, sinks.recorder, wall)
         if interrupted is not None:
-            metrics["outcome"] = f"interrupted at {interrupted.t:.1f} s"
+            metrics["outcome"] = f"interrupted at {interrupted.t:.3f} s"
         if out is not None:
             write_outputs(out, engine, sinks, metrics)
         if interrupted is None and interrupt.signum is not None:  # came while writing
