@@ -81,28 +81,27 @@ class BandLimitedRandom:
     components: int = 24
     t0: float = 0.0
     ramp: float = 1.0  # fade-in time [s], so the operator starts gently
-    _f: tuple = field(init=False, repr=False, compare=False)  # angular frequencies [rad/s]
-    _p: tuple = field(init=False, repr=False, compare=False)  # phases [rad]
+    _f: np.ndarray = field(init=False, repr=False, compare=False)  # angular frequencies [rad/s]
+    _p: np.ndarray = field(init=False, repr=False, compare=False)  # phases [rad]
 
     def __post_init__(self) -> None:
         rng = np.random.default_rng(self.seed)
         f = 2 * np.pi * rng.uniform(0.05, 1.0, self.components) * self.bandwidth
         p = rng.uniform(0, 2 * np.pi, self.components)
-        object.__setattr__(self, "_f", tuple(f.tolist()))
-        object.__setattr__(self, "_p", tuple(p.tolist()))
+        object.__setattr__(self, "_f", f)
+        object.__setattr__(self, "_p", p)
 
     def value(self, t: float) -> float:
         if t < self.t0:
             return 0.0
         fade = min(1.0, (t - self.t0) / self.ramp) if self.ramp > 0 else 1.0
         tau = t - self.t0
-        total = sum(math.sin(f * tau + p) for f, p in zip(self._f, self._p))
+        total = float(np.sin(self._f * tau + self._p).sum())  # one call: this runs at 1 kHz
         return fade * self.std * math.sqrt(2.0 / self.components) * total
 
 
 class _Cursor:
-    """Index of the last looked-up interval, so a forward-moving clock finds its interval in
-    O(1) amortized; a jump (backwards, or far ahead) falls back to a binary search."""
+    """Index of the last looked-up interval of a `Table`."""
 
     __slots__ = ("i",)
 
@@ -112,8 +111,12 @@ class _Cursor:
 
 @dataclass(frozen=True)
 class Table:
-    """Linear interpolation in (times, values); held at the ends. O(1) amortized per call
-    for increasing t (a session's clock), O(log n) after a jump."""
+    """Linear interpolation in (times, values); held at the ends.
+
+    A session's clock moves forward: the lookup starts at the last interval and gallops
+    ahead (1, 2, 4 ... rows, then a binary search in the last step), so a tick costs
+    O(log d) for d rows passed since the last one, O(1) when the rows are at least a
+    tick apart or a constant number of rows per tick; going back is a binary search."""
 
     times: tuple[float, ...]
     values: tuple[float, ...]
@@ -132,17 +135,15 @@ class Table:
         if t >= times[-1]:
             return float(self._v[-1])
         i = self._cursor.i
-        if not times[i] <= t:  # the clock went back: search
+        if t < times[i]:
             i = int(np.searchsorted(times, t, side="right")) - 1
-        else:
-            for _ in range(4):  # the next few intervals first (ticks shorter than rows)
-                if t < times[i + 1]:
-                    break
-                i += 1
-            else:
-                if t >= times[i + 1]:
-                    i = int(np.searchsorted(times, t, side="right")) - 1
-        i = min(i, n - 2)
+        elif t >= times[i + 1]:
+            step = 1
+            while i + step < n and times[i + step] <= t:
+                i += step
+                step *= 2
+            hi = min(i + step, n - 1)
+            i += int(np.searchsorted(times[i:hi + 1], t, side="right")) - 1
         self._cursor.i = i
         t0, t1 = times[i], times[i + 1]
         v0, v1 = self._v[i], self._v[i + 1]
