@@ -40,7 +40,8 @@ streams on its own UART (333 Hz at 115200 bps), read without waiting by `read_wr
 Start. `reset` returns only once every actuator and the sensor have reported
 after the reset pose was reached (within `first_data_timeout_s`, else a
 `DeviceError` naming what is silent), so the loop's safety checks never see
-the stale data of before the reset.
+the stale data of before the reset. Until then a read that times out is not
+a fault, only a missing report (a reply late under load is asked for again).
 
 Safety. Any driver error, a sensor silent for `sensor_timeout_s`, or
 `max_late_streak` consecutive periods each overrunning by more than
@@ -80,7 +81,7 @@ from drivers.bus_timing import (
     reply_timeout_s,
 )
 from drivers.calibration import LegCalibration
-from drivers.errors import DriverError, DriverInputError
+from drivers.errors import DriverChecksumError, DriverError, DriverInputError, DriverTimeout
 from drivers.mightyzap import MightyZapBus
 from drivers.rft import RftSensor
 
@@ -123,6 +124,7 @@ class HardwareDevice(HapticDevice):
         self._measured: np.ndarray | None = None
         self._measured_counts: list[int] | None = None
         self._reported: dict[int, float] = {}  # ID -> monotonic time of its last position
+        self._armed = True  # bus errors are faults (not while a reset waits for first data)
         self._bus_cycles = 0
         self._last_step = time.monotonic()
         self._ticks = 0
@@ -227,6 +229,7 @@ class HardwareDevice(HapticDevice):
         target = self.geometry.leg_lengths(pose)
         goals = self._counts_for(target)
         reset_force = self.desc.actuator.max_force
+        self._armed = False
         with self._lock:
             self._tau = np.zeros(6)
             self._goal_lengths = target
@@ -234,21 +237,26 @@ class HardwareDevice(HapticDevice):
             self._enabled, self._measured_counts = True, None
             self._last_step = time.monotonic() + self.config.reset_timeout_s  # no watchdog now
         tol = self.config.reset_tolerance_counts
-        deadline = time.monotonic() + self.config.reset_timeout_s
+        began = time.monotonic()
+        deadline = began + self.config.reset_timeout_s
         reached = 0
         while reached < 2:  # two bus cycles in a row within tolerance
-            if time.monotonic() > deadline:
-                raise DeviceError(f"actuators did not reach the reset pose within "
-                                  f"{self.config.reset_timeout_s:g} s: counts "
-                                  f"{self._measured_counts}, goals {list(goals.values())}")
             cycles = self._bus_cycles
             while self._bus_cycles == cycles:
                 self._check()
+                if time.monotonic() > deadline:
+                    silent = [i for i in self.ids if self._reported.get(i, -1.0) < began]
+                    why = (f"MightyZap ID {', '.join(map(str, silent))} on {self.bus.port.path} "
+                           "did not answer" if silent else
+                           f"counts {self._measured_counts}, goals {list(goals.values())}")
+                    raise DeviceError(f"actuators did not reach the reset pose within "
+                                      f"{self.config.reset_timeout_s:g} s: {why}")
                 time.sleep(0.002)
             counts = self._measured_counts
             ok = all(abs(c - g) <= tol for c, g in zip(counts, goals.values()))
             reached = reached + 1 if ok else 0
         self._await_first_data(time.monotonic())
+        self._armed = True
         with self._lock:
             self.legs.reset(self._measured, pose)
             self._ticks, self.missed_deadlines, self._late_streak = 0, 0, 0
@@ -387,10 +395,19 @@ class HardwareDevice(HapticDevice):
             self._late_streak = 0
 
     def _read_positions(self) -> None:
+        """One load per actuator. Before the reset has armed the device, an actuator that
+        does not answer is only not reported yet (the reset waits for it, then names it)."""
         counts = []
         for device_id in self.ids:
-            counts.append(self.bus.present_position(device_id))
+            try:
+                counts.append(self.bus.present_position(device_id))
+            except (DriverTimeout, DriverChecksumError):
+                if self._armed:
+                    raise
+                continue
             self._reported[device_id] = time.monotonic()
+        if len(counts) < len(self.ids):
+            return
         lengths = np.array([c.length_m(n) for c, n in zip(self.calibration, counts)])
         with self._lock:
             self._measured_counts, self._measured = counts, lengths

@@ -34,3 +34,41 @@ def test_the_thesis_scenario_completes_on_the_emulated_hardware(monkeypatch):
     assert metrics["completed"] and metrics["collisions"] == 0, metrics
     assert stats.loop_hz > 500
     assert not device.hardware.alive  # closed with the run: no emulator process left
+
+
+def _busy_loop() -> None:
+    while True:
+        pass
+
+
+@pytest.mark.realtime
+def test_five_emulated_starts_under_a_parallel_cpu_load_never_trip(monkeypatch):
+    """The t = 0 trip: the device's reset returns only with fresh data from every actuator
+    and the sensor, so the loop's checks never start on stale readings. Five short runs
+    of the thesis scenario in a row, with a busy loop in another process."""
+    import multiprocessing as mp
+
+    scenario = with_overrides(load_scenario("thesis-teleop"),
+                              device=DeviceChoice(backend="emulated"), duration=1.0)
+    engines = []
+
+    def build(*args, **kwargs):
+        engines.append(headless.build_engine.__wrapped__(*args, **kwargs))
+        return engines[-1]
+
+    build.__wrapped__ = headless.build_engine
+    monkeypatch.setattr(headless, "build_engine", build)
+    busy = mp.get_context("spawn").Process(target=_busy_loop, daemon=True)
+    busy.start()
+    try:
+        outcomes = [headless.run_scenario(scenario)["outcome"] for _ in range(5)]
+    finally:
+        busy.terminate()
+        busy.join(5)
+    events = [(e.t, e.reason) for engine in engines for e in engine.loop.safety.events]
+    print(f"outcomes {outcomes}, safety events {events}")
+    assert not [e for e in events if e[0] < START_S], events
+    assert outcomes == ["ok"] * 5, outcomes
+
+
+START_S = 0.1  # "at start": during the reset's settle and tare (t = 0) or just after

@@ -14,14 +14,26 @@ from app.errors import DeviceError
 from drivers.emulators.hardware import EmulatedHardware
 from drivers.emulators.plant import ServoPlant
 
-FAST = dict(write_gap_s=0.0, read_gap_s=0.0)  # a lenient emulator needs no gaps
+# A lenient emulator needs no gaps; a generous reply timeout keeps a loaded machine from
+# turning a late reply into a fault (only the tests' deliberate drops wait it out).
+FAST = dict(write_gap_s=0.0, read_gap_s=0.0, bus_timeout_s=0.3)
+
+
+def emulated(desc, echo):
+    act = desc.actuator
+    plant = ServoPlant(6, act.min_length, act.max_length, tau_s=0.005)
+    return EmulatedHardware(plant, echo=echo, clock_period_s=0.002)
 
 
 @pytest.fixture(params=[False, True], ids=["plain", "echo"])
-def hw(request, desc):
-    act = desc.actuator
-    plant = ServoPlant(6, act.min_length, act.max_length, tau_s=0.005)
-    with EmulatedHardware(plant, echo=request.param, clock_period_s=0.002) as hw:
+def any_hw(request, desc):
+    with emulated(desc, request.param) as hw:
+        yield hw
+
+
+@pytest.fixture
+def hw(desc):
+    with emulated(desc, False) as hw:
         yield hw
 
 
@@ -30,7 +42,8 @@ def open_device(desc, hw, **config):
                           HardwareConfig(**{**FAST, **config}))
 
 
-def test_auto_echo_detects_the_adapter_and_the_device_runs(desc, hw):
+def test_auto_echo_detects_the_adapter_and_the_device_runs(desc, any_hw):
+    hw = any_hw
     device = open_device(desc, hw)
     try:
         assert device.bus.echo_on is hw.bus.echo
@@ -70,10 +83,29 @@ def test_a_silent_sensor_at_reset_is_named(desc, hw):
 
 
 def test_a_silent_actuator_at_reset_is_named(desc, hw):
-    device = open_device(desc, hw, bus_retries=0)
+    device = open_device(desc, hw, reset_timeout_s=1.5)
     try:
         hw.bus.faults.drop_next(100000, device_id=4)
-        with pytest.raises(DeviceError, match=r"MightyZap ID 4 .*no reply"):
+        with pytest.raises(DeviceError, match=r"within 1.5 s: MightyZap ID 4 on /dev/.*did not "
+                                              "answer"):
             device.reset()
+        assert device.fault is None  # before the reset armed it, a silent ID is no fault
+    finally:
+        device.close()
+
+
+def test_a_reply_lost_before_the_reset_completes_is_asked_again_not_a_fault(desc, hw):
+    device = open_device(desc, hw, bus_retries=0)
+    try:
+        hw.bus.faults.drop_next(3, device_id=2)  # late replies while the reset waits
+        device.reset()
+        assert device.fault is None and hw.bus.faults.dropped == 3
+        hw.bus.faults.drop_next(1, device_id=2)  # armed now: a lost reply is a fault
+        device.step()
+        for _ in range(400):
+            if device.fault:
+                break
+            time.sleep(0.005)
+        assert "MightyZap ID 2" in device.fault
     finally:
         device.close()
