@@ -17,8 +17,9 @@ from app.teleop.world_file import load_world
 
 
 def description_of(scenario: Scenario) -> DeviceDescription:
-    file = scenario.device.file
-    return DeviceDescription.from_file(file) if file else DeviceDescription.default()
+    file, payload = scenario.device.file, scenario.device.payload
+    desc = DeviceDescription.from_file(file) if file else DeviceDescription.default()
+    return desc.with_payload(payload) if payload else desc
 
 
 def open_scenario_device(scenario: Scenario, desc: DeviceDescription) -> HapticDevice:

@@ -2,7 +2,8 @@
 
     name = "thesis-teleop"
     [device]      backend = "sim" | "emulated" | "real"; file = "device.toml";
-                  seed = 0; leg_noise_counts = 0; actuators, ft, baud, calibration (real)
+                  seed = 0; leg_noise_counts = 0; payload = "haptic" | "bare";
+                  actuators, ft, baud, calibration (real)
     [controller]  name = "proposed"; preset = "simulation"; nominal = "identified";
                   [controller.overrides] k2 = ...
     [faults]      preset = "haptic" | file = "faults.toml"; start = 10.0; disturbance = false
@@ -29,11 +30,12 @@ from importlib import resources
 from pathlib import Path
 
 from app.config import MAX_DURATION_S, MAX_SEED, Table, load_toml
-from app.control.controllers import CONTROLLERS
+from app.control.controllers import DISPLAY_NAMES
 from app.control.faults import NO_FAULTS, FaultSet, load_faults
 from app.control.faults import PRESETS as FAULT_PRESETS
 from app.control.gains import PRESETS as GAIN_PRESETS
 from app.control.gains import Gains, parse_controller_table
+from app.device_file import PAYLOADS
 from app.dynamics import NOMINAL_MODELS
 from app.errors import InputError
 from app.haptics.signals import (
@@ -67,6 +69,7 @@ class DeviceChoice:
     ft: str | None = None
     baud: int | None = None
     calibration: str | None = None
+    payload: str | None = None       # "haptic" | "bare"; None: the device file's
 
 
 @dataclass(frozen=True)
@@ -148,7 +151,8 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
         leg_noise_counts=t.number("leg_noise_counts", 0.0, min=0.0, max=1000.0, unit="counts"),
         actuators=t.string("actuators", None), ft=t.string("ft", None),
         baud=t.integer("baud", None, min=1200, max=4_000_000),
-        calibration=_path(t, "calibration", base))
+        calibration=_path(t, "calibration", base),
+        payload=t.string("payload", None, choices=PAYLOADS))
     t.finish()
 
     if "controller" in doc:
@@ -157,7 +161,7 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
         if "nominal" in t:
             out["nominal"] = t.string("nominal", choices=NOMINAL_MODELS)
             t = Table({k: v for k, v in t.data.items() if k != "nominal"}, t.source, t.prefix)
-        choice = parse_controller_table(t, tuple(CONTROLLERS))
+        choice = parse_controller_table(t, tuple(DISPLAY_NAMES))
         out["controller"], out["gains"] = choice.name, choice.gains
 
     t = doc.table("faults", {})

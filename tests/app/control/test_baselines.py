@@ -97,3 +97,17 @@ def test_baselines_track_eq38_without_faults_and_degrade_under_them(runs, name):
     for axis in ("roll", "pitch"):
         assert after[axis] > 3 * before[axis], (axis, before[axis], after[axis])
     assert np.all(np.isfinite(faulty.tau_command))
+
+
+def test_a_scenario_selects_a_baseline_and_the_bare_payload():
+    from app.config import Table
+    from app.session.build import description_of
+    from app.session.scenario import parse_scenario
+
+    data = {"device": {"payload": "bare"}, "controller": {"name": "super-twisting"}}
+    scenario = parse_scenario(Table(data, "s.toml"))
+    assert scenario.controller == "super-twisting"
+    assert description_of(scenario).payload == "bare"
+    data["device"]["payload"] = "feather"
+    with pytest.raises(InputError, match="s.toml: device.payload: unknown value 'feather'"):
+        parse_scenario(Table(data, "s.toml"))
