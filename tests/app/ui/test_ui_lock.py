@@ -207,3 +207,61 @@ def test_the_controllers_next_action_never_carries_a_refused_change(live):
 def app_button(app, label: str):
     return next(h for h in _inputs(app) if isinstance(h, viser.GuiButtonHandle)
                 and h.label == label)
+
+
+@pytest.mark.browser
+def test_a_second_browser_changes_nothing(live):
+    """Headless Chromium, not in control, works one widget of each kind as a user does
+    (checkbox, slider, dropdown, text, button; the websocket tests above cover all)."""
+    import sys
+    from pathlib import Path
+
+    from playwright.sync_api import sync_playwright
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from browser import launch, open_ui
+
+    app, _, watch = live
+    p = app.panel
+    with sync_playwright() as pw:
+        ctx = launch(pw)
+        try:
+            page = open_ui(ctx, app.port)
+            assert _wait(lambda: len(app.server.get_clients()) == 2, 30.0)
+            before = watch.state()
+            handles = app.gate.handles()
+            values = {x._impl.uuid: x.value for x in handles}
+            watch.sent.clear()
+            page.get_by_text("Scenario", exact=True).first.click()   # collapsed by default
+
+            def gap():
+                time.sleep(0.12)   # > viser's 50 ms panel throttle: no action coalesced
+
+            check = page.get_by_role("checkbox", name="Feedback on")
+            check.click()
+            gap()
+            for_id = page.locator("label", has_text="Feedback gain").first.get_attribute("for")
+            thumb = page.locator(f"[id='{for_id}']").get_by_role("slider")
+            thumb.focus()
+            page.keyboard.press("ArrowRight")
+            gap()
+            page.get_by_role("combobox", name="Controller").click()
+            page.get_by_role("option", name="NFTSMC", exact=True).click()
+            gap()
+            text = page.locator("label", has_text="Scenario file").locator(
+                "xpath=ancestor::div[1]/following-sibling::div[1]//input")
+            text.fill("/tmp/not-mine.toml")
+            gap()
+            page.get_by_role("button", name="Start", exact=True).click()
+            page.get_by_text("Not in control").first.wait_for(timeout=30000)
+            after = watch.state()
+            assert {x._impl.uuid: x.value for x in handles} == values
+            assert watch.sent == [] and after == before
+            # and this browser shows the controller's values again
+            assert _wait(lambda: check.is_checked(), 30.0)
+            assert _wait(lambda: thumb.get_attribute("aria-valuenow") == "1", 30.0)
+            box = page.get_by_role("combobox", name="Controller")
+            assert _wait(lambda: box.input_value() == p.controller.value, 30.0)
+            assert _wait(lambda: text.input_value() == p.scenario_path.value, 30.0)
+        finally:
+            ctx.close()
