@@ -161,3 +161,97 @@ def json_safe(metrics: Mapping[str, float]) -> dict:
     """`metrics` with non-finite values (a reaching time that never came) as None, for JSON."""
     return {k: (float(v) if v is not None and math.isfinite(v) else None)
             for k, v in metrics.items()}
+
+
+class MetricsAccumulator:
+    """The figures of `signal_metrics` of a running session, without keeping the run.
+
+    `add(t, tau_command, s, x3_hat)` once per control period costs three row copies;
+    every `chunk` rows the buffer is folded into running sums (vectorized), so memory
+    stays bounded however long the session. `value()` gives the figures so far, equal
+    to `signal_metrics` over all samples added (samples with non-finite s or x3_hat
+    are left out the same way).
+    """
+
+    def __init__(self, fault_onsets: tuple[float, ...] = (), chunk: int = 1000) -> None:
+        self.onsets = tuple(sorted(fault_onsets))
+        self._t_end = min(self.onsets, default=math.inf)
+        self._buf = np.empty((chunk, 19))
+        self._n = 0
+        self._count = 0                  # samples folded
+        self._prev: np.ndarray | None = None  # (t, tau) of the last folded sample
+        self._rate_sum = 0.0
+        self._sq_sum = 0.0
+        self._max = 0.0
+        self._peak = 0.0
+        self._band: np.ndarray | None = None   # per axis; None before the first sample
+        self._timed: np.ndarray | None = None  # axes that start off the surface
+        self._settled = np.full(6, math.inf)   # reaching time so far per axis
+        self._first = True                     # no sample of the reaching window yet
+
+    def add(self, t: float, tau_command, s, x3_hat) -> None:
+        row = self._buf[self._n]
+        row[0] = t
+        row[1:7] = tau_command
+        row[7:13] = s
+        row[13:19] = x3_hat
+        self._n += 1
+        if self._n == len(self._buf):
+            self._fold()
+
+    def value(self) -> dict:
+        """The five figures of METRIC_KEYS so far (plain floats)."""
+        self._fold()
+        if not self._count:
+            return dict.fromkeys(METRIC_KEYS, 0.0)
+        if not self._timed.any():
+            reach = 0.0
+        else:
+            reach = float(self._settled[self._timed].max())
+        return {"chattering_n_per_s": self._rate_sum / (6 * (self._count - 1))
+                if self._count > 1 else 0.0,
+                "rms_tau_n": math.sqrt(self._sq_sum / (6 * self._count)),
+                "max_tau_n": self._max, "reaching_time_s": reach, "eso_peak": self._peak}
+
+    def _fold(self) -> None:
+        rows = self._buf[:self._n]
+        self._n = 0
+        rows = rows[np.isfinite(rows[:, 7:19]).all(axis=1)]
+        if not len(rows):
+            return
+        t, tau, s, x3 = rows[:, 0], rows[:, 1:7], rows[:, 7:13], rows[:, 13:19]
+        if self._prev is not None:
+            t_all, tau_all = np.concatenate([[self._prev[0]], t]), np.vstack([self._prev[1:],
+                                                                                tau])
+        else:
+            t_all, tau_all = t, tau
+        if len(t_all) > 1:
+            self._rate_sum += float((np.abs(np.diff(tau_all, axis=0))
+                                     / np.diff(t_all)[:, None]).sum())
+        self._sq_sum += float((tau * tau).sum())
+        self._max = max(self._max, float(np.abs(tau).max()))
+        for t0 in self.onsets:
+            m = (t >= t0) & (t < t0 + PEAK_WINDOW_S)
+            if m.any():
+                self._peak = max(self._peak, float(np.abs(x3[m]).max()))
+        if self._band is None:
+            a0 = np.abs(s[0])
+            self._band, self._timed = REACHING_FRACTION * a0, a0 >= REACHING_MIN_S0
+        self._fold_reaching(t, s)
+        self._prev = np.concatenate([[t[-1]], tau[-1]])
+        self._count += len(t)
+
+    def _fold_reaching(self, t: np.ndarray, s: np.ndarray) -> None:
+        m = t < self._t_end
+        if not m.any():
+            return
+        t, a = t[m], np.abs(s[m])
+        band = self._band
+        outside = np.where(band > 0, a >= band, a > 0)
+        for i in range(6):
+            idx = np.flatnonzero(outside[:, i])
+            if idx.size:
+                self._settled[i] = math.inf if idx[-1] == len(t) - 1 else t[idx[-1] + 1]
+            elif self._first or self._settled[i] == math.inf:
+                self._settled[i] = t[0]
+        self._first = False

@@ -111,3 +111,27 @@ def test_samples_after_a_safe_stop_are_left_out():
     m = signal_metrics(t, tau, s, x3)
     assert m["chattering_n_per_s"] == pytest.approx(2.0 / 1e-3)
     assert m["max_tau_n"] == 1.0 and math.isfinite(m["reaching_time_s"])
+
+
+@pytest.mark.parametrize("chunk", [7, 1000])
+def test_the_running_accumulator_equals_the_batch_figures(chunk):
+    from app.control.metrics import MetricsAccumulator, signal_metrics
+
+    rng = np.random.default_rng(3)
+    n = 3000
+    t = np.arange(n) * 1e-3
+    tau = rng.normal(size=(n, 6)).cumsum(axis=0)
+    s = np.exp(-5 * t)[:, None] * np.array([0.02, 1e-5, 0.01, 0.05, 0.03, 0.2])
+    s += 1e-5 * rng.normal(size=(n, 6))
+    x3 = rng.normal(size=(n, 6))
+    x3[2000:2100, 3] = 50.0
+    x3[2800:] = np.nan                      # a safe stop at 2.8 s
+    acc = MetricsAccumulator((1.0, 2.0), chunk=chunk)
+    for k in range(n):
+        acc.add(t[k], tau[k], s[k], x3[k])
+    want = signal_metrics(t, tau, s, x3, (1.0, 2.0))
+    got = acc.value()
+    assert set(got) == set(want)
+    assert 0.9 < want["reaching_time_s"] < 1.0 and want["eso_peak"] == 50.0
+    for key in want:
+        assert got[key] == pytest.approx(want[key], rel=1e-9), key
