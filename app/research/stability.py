@@ -20,9 +20,10 @@ and a set whose slowest mode decays or grows slower than 1/s is flagged as near
 the boundary (the linearization cannot be trusted that close: the fractional
 powers it replaces matter there).
 
-Continuous-time intuition (ESO2, alpha1 = alpha2 = 1, kappa = 1, no damping):
-the Routh condition is K mu^2 < 1, the bound the thesis's experiment gains
-(k2 = 400, mu = 0.09: 3.2) break.
+Continuous-time intuition (ESO2, alpha1 = alpha2 = 1, kappa = 1, without the
+surface's damping): the Routh condition is K mu^2 < 1, the bound the thesis's
+experiment gains (k2 = 400, mu = 0.09: 3.2) break; the damping terms move the
+boundary, which the analysis computes.
 """
 
 from __future__ import annotations

@@ -73,12 +73,16 @@ class LocalPool(Executor):
                     nxt = next(queue, None)
                     if nxt is not None:
                         pending[self._pool.submit(fn, nxt)] = nxt
+        except BaseException:
+            # Interrupted: do not wait for the runs in flight (they are not stored).
+            self.close(wait=False)
+            raise
         finally:
             self.close()
 
-    def close(self) -> None:
+    def close(self, wait: bool = True) -> None:
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool.shutdown(wait=wait, cancel_futures=True)
             self._pool = None
 
 
