@@ -189,6 +189,12 @@ class MetricsAccumulator:
         self._settled = np.full(6, math.inf)   # reaching time so far per axis
         self._first = True                     # no sample of the reaching window yet
 
+    def note_onset(self, t0: float) -> None:
+        """A fault starts at t0 [s] (not before the samples added so far): its window
+        counts for eso_peak and the reaching time is timed up to it."""
+        self.onsets = tuple(sorted({*self.onsets, float(t0)}))
+        self._t_end = min(self._t_end, float(t0))
+
     def add(self, t: float, tau_command, s, x3_hat) -> None:
         row = self._buf[self._n]
         row[0] = t

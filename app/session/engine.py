@@ -27,6 +27,7 @@ import numpy as np
 from app.control.controllers import DISPLAY_NAMES
 from app.control.faults import NO_FAULTS, FaultSet, LegFault, Signal
 from app.control.gains import PRESETS as GAIN_PRESETS
+from app.control.metrics import MetricsAccumulator, onsets_of
 from app.device import HapticDevice
 from app.device_file import DeviceDescription
 from app.haptics.operators import LiveHand
@@ -99,6 +100,8 @@ class SessionEngine:
         self._last_scan = None
         self._path = [self.world.robot_pose[:2]]
         self.sample = self.loop.last
+        # chattering, leg forces, reaching, ESO peak of the run so far (docs/metrics.md)
+        self.control_metrics = MetricsAccumulator(onsets_of(self.loop.faults))
         self.events.append("reset")
 
     def start(self) -> None:
@@ -132,6 +135,8 @@ class SessionEngine:
         """Apply a fault set from `start` [s] (default now); legs keep their own signals."""
         start = self.loop.t if start is None else start
         self.loop.faults = faults_from(faults, start)
+        for onset in onsets_of(self.loop.faults):
+            self.control_metrics.note_onset(onset)
         self.events.append(f"faults {faults.name} from {start:.2f} s")
 
     def set_leg_fault(self, leg: int, rho: float, bias: float) -> None:
@@ -140,6 +145,7 @@ class SessionEngine:
         fault = LegFault(leg, Signal(float(rho)), Signal(float(bias)), self.loop.t)
         legs = others + ((fault,) if rho or bias else ())
         self.loop.faults = FaultSet(tuple(sorted(legs, key=lambda f: f.leg)), "custom")
+        self.control_metrics.note_onset(self.loop.t)
         self.events.append(f"leg {leg}: rho {rho:g}, bias {bias:g} N")
 
     def clear_faults(self) -> None:
@@ -188,7 +194,9 @@ class SessionEngine:
         else:
             force = self._force_to
         self._feedback_force = force
-        self.sample = self.loop.tick(np.array([force[0], force[1], 0.0, 0.0, 0.0, 0.0]))
+        self.sample = s = self.loop.tick(np.array([force[0], force[1], 0.0, 0.0, 0.0, 0.0]))
+        if s.control is not None:
+            self.control_metrics.add(s.t, s.tau_command, s.control.s, s.control.x3_hat)
         self.ticks += 1
         if self.state == RUNNING:
             self.mission_time += self.device.period
@@ -268,6 +276,7 @@ class SessionEngine:
             scan_angle_increment=scan.angle_increment if scan else 0.0,
             path=np.array(self._path), collisions=world.collisions,
             clearance=float(world.clearance), mission=self.mission.metrics(),
+            control_metrics=self.control_metrics.value(),
             events=tuple(self.events[-8:]))
 
     def _status(self) -> str:

@@ -5,7 +5,9 @@ length) and finishes when it ends or is interrupted:
 - metrics.json: completed, completion_time_s, collisions, min_clearance_m,
   path_length_m, mae_handle_x_m / _y_m (platform against the admittance
   reference, whole run and after the fault onset), max/mean feedback force,
-  time in the influence distance, safety outcome, and the wall-clock figures
+  time in the influence distance, the inner loop's chattering_n_per_s, rms_tau_n,
+  max_tau_n, reaching_time_s and eso_peak (docs/metrics.md; a reaching time that
+  never came is null), safety outcome, and the wall-clock figures
   realtime_factor and wall_time_s (the only ones that differ between runs of
   the same scenario and seed);
 - timeseries.csv (`app.session.recording.COLUMNS`) and operator.npz (for replay);
@@ -27,6 +29,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from app.control.metrics import json_safe
 from app.errors import InputError, Interrupted
 from app.interrupts import catch_interrupts
 from app.output_paths import check_output_dir
@@ -151,6 +154,7 @@ def _real_time_priority(paced: bool, nice: int = PACED_NICE):
 def session_metrics(engine, recorder: Recorder, wall_s: float) -> dict:
     m = dict(engine.mission.metrics())
     m.update(recorder.stats.metrics())
+    m.update(json_safe(engine.control_metrics.value()))  # docs/metrics.md
     safety = engine.loop.safety
     m.update({
         "duration_s": engine.t,

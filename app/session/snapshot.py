@@ -53,6 +53,9 @@ class Snapshot:
     collisions: int
     clearance: float
     mission: dict = field(default_factory=dict)
+    # chattering_n_per_s, rms_tau_n, max_tau_n, reaching_time_s, eso_peak so far
+    # (`app.control.metrics`; reaching_time_s is inf until every timed axis settled)
+    control_metrics: dict = field(default_factory=dict)
     # loop timing (filled by the process that paces the engine)
     loop_rate_hz: float = 0.0
     tick_p50_ms: float = 0.0

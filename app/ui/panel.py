@@ -9,6 +9,7 @@ live one, so all clients keep showing what the engine runs.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import viser
@@ -63,7 +64,19 @@ def status_text(snap, timing: dict, engine_down: str | None = None) -> str:
             f"{timing.get('period_p99_ms', 0.0):.2f} ms · engine "
             f"{timing.get('scheduling', 'normal')}\n\n"
             f"robot x {x:.2f} y {y:.2f} m · mission {mission} · collisions {snap.collisions}"
-            f" · clearance {snap.clearance:.2f} m (min {min_c})")
+            f" · clearance {snap.clearance:.2f} m (min {min_c})" + _control_line(snap))
+
+
+def _control_line(snap) -> str:
+    """The inner loop's figures so far (docs/metrics.md), when the engine has them."""
+    c = snap.control_metrics
+    if not c:
+        return ""
+    reach = c["reaching_time_s"]
+    reach = f"{reach:.2f} s" if math.isfinite(reach) else "not yet"
+    return (f"\n\ncontrol: chattering {c['chattering_n_per_s']:.3g} N/s · leg force RMS "
+            f"{c['rms_tau_n']:.2f} / max {c['max_tau_n']:.2f} N · reaching {reach} · "
+            f"ESO peak {c['eso_peak']:.3g}")
 
 
 class Panel:

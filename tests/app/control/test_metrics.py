@@ -135,3 +135,30 @@ def test_the_running_accumulator_equals_the_batch_figures(chunk):
     assert 0.9 < want["reaching_time_s"] < 1.0 and want["eso_peak"] == 50.0
     for key in want:
         assert got[key] == pytest.approx(want[key], rel=1e-9), key
+
+
+def test_a_session_reports_the_metrics_in_metrics_json_and_the_ui_status(tmp_path):
+    import json
+
+    from app.session.headless import run_scenario
+    from app.session.scenario import load_scenario, with_overrides
+    from app.ui.panel import status_text
+
+    scenario = with_overrides(load_scenario("thesis-teleop"), duration=1.5, record_viser=False)
+    m = run_scenario(scenario, tmp_path)
+    saved = json.loads((tmp_path / "metrics.json").read_text())
+    for key in METRIC_KEYS:
+        assert key in m and key in saved
+    assert saved["chattering_n_per_s"] > 0 and saved["max_tau_n"] >= saved["rms_tau_n"] > 0
+
+    from app.session.build import build_engine
+
+    engine = build_engine(scenario)
+    try:
+        for _ in range(200):
+            engine.step()
+        snap = engine.snapshot()
+    finally:
+        engine.device.close()
+    assert set(snap.control_metrics) == set(METRIC_KEYS)
+    assert "control: chattering" in status_text(snap, {})
