@@ -71,9 +71,11 @@ class MujocoDevice:
         self._tip_sites = [m.site(f"tip{i}").id for i in range(6)]
         self._pj_sites = [m.site(f"pj{i}").id for i in range(6)]
         self._ft = (m.sensor("ft_force").adr[0], m.sensor("ft_torque").adr[0])
+        if self._ft[1] != self._ft[0] + 3:
+            raise SimulationError("the MJCF's ft_torque sensor must follow ft_force")
+        self._ft_data = self.data.sensordata[self._ft[0]:self._ft[0] + 6]  # a live view
         self._max_force = float(desc.actuator.max_force)
         _, self.home_lengths = home_leg_directions(desc)
-        self._slide_list, self._home_list = self._slide_q.tolist(), self.home_lengths.tolist()
         self._leg_rot = [self._body_rot(f"housing{i}") for i in range(6)]
         self.seed = seed
         self._noise = (leg_noise_counts, ft_noise, ft_bias)
@@ -191,11 +193,13 @@ class MujocoDevice:
 
     # -- device API ---------------------------------------------------------------
     def read_leg_lengths(self) -> np.ndarray:
-        q = self.data.qpos.tolist()
-        return self.encoder.measure([q[i] + h for i, h in zip(self._slide_list, self._home_list)])
+        out = np.empty(6)
+        self.encoder.measure_joints(self.data.qpos, self._slide_q, self.home_lengths, out)
+        return out
 
     def read_wrench(self) -> tuple[np.ndarray, tuple[bool, ...]]:
-        return self.ft_sensor.measure(self.handle_wrench_true())
+        # MuJoCo's force/torque sensors sit next to each other: one slice, sign flipped.
+        return self.ft_sensor.measure(self._ft_data, -1.0)
 
     def set_leg_forces(self, tau) -> None:
         """Leg forces [N] (+ extends); MuJoCo clips them to the actuator's max force (ctrlrange)."""

@@ -1,7 +1,9 @@
 """Sensor models of the simulated device: leg position encoders and the F/T sensor.
 
 Pure value-in, value-out models with their own seeded random generators, so a
-simulated run is deterministic given a seed.
+simulated run is deterministic given a seed. The per-sample arithmetic
+(quantization, noise, bias, saturation) is compiled (`encoder_counts`,
+`ft_measure`); the noise is drawn a block at a time by numpy.
 """
 
 from __future__ import annotations
@@ -9,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from sim.jit import kernel
 
 
 @dataclass
@@ -30,18 +34,53 @@ class LegEncoder:
         self.rng = self.rng or np.random.default_rng(0)
         self._noise = _NoiseBlock(self.rng, np.full(6, self.noise_counts))
 
+    def _noise_row(self) -> np.ndarray:
+        return self._noise.next() if self.noise_counts > 0 else _NO_NOISE
+
     def to_counts(self, lengths) -> list[int]:
-        lo, step, top = self.min_length, self.step, self.counts - 1
-        # Plain Python: numpy's per-call overhead dominates on six values.
-        raw = [(length - lo) / step for length in lengths]
-        if self.noise_counts > 0:
-            raw = [r + n for r, n in zip(raw, self._noise.next().tolist())]
-        return [min(max(round(r), 0), top) for r in raw]
+        counts = np.empty(6)
+        encoder_counts(np.asarray(lengths, dtype=float), self.min_length, self.step,
+                       self.counts - 1, self._noise_row(), counts)
+        return [int(c) for c in counts]
 
     def measure(self, lengths: np.ndarray) -> np.ndarray:
         """Leg lengths as the actuators report them [m]."""
-        lo, step = self.min_length, self.step
-        return np.array([lo + c * step for c in self.to_counts(lengths)])
+        counts = np.empty(6)
+        encoder_counts(np.asarray(lengths, dtype=float), self.min_length, self.step,
+                       self.counts - 1, self._noise_row(), counts)
+        return self.min_length + counts * self.step
+
+    def measure_joints(self, qpos: np.ndarray, index: np.ndarray, offset: np.ndarray,
+                       out: np.ndarray) -> None:
+        """`measure` of the lengths qpos[index] + offset (the slide joints of a MuJoCo
+        model plus the home lengths), written into out (6,)."""
+        encoder_lengths(qpos, index, offset, self.min_length, self.step, self.counts - 1,
+                        self._noise_row(), out)
+
+
+_NO_NOISE = np.zeros(6)
+
+
+@kernel
+def encoder_lengths(qpos: np.ndarray, index: np.ndarray, offset: np.ndarray, lo: float,
+                    step: float, top: int, noise: np.ndarray, out: np.ndarray) -> None:
+    """Measured lengths (6,) [m] of the true lengths qpos[index] + offset."""
+    lengths = np.empty(6)
+    for i in range(6):
+        lengths[i] = qpos[index[i]] + offset[i]
+    encoder_counts(lengths, lo, step, top, noise, out)
+    for i in range(6):
+        out[i] = lo + out[i] * step
+
+
+@kernel
+def encoder_counts(lengths: np.ndarray, lo: float, step: float, top: int, noise: np.ndarray,
+                   counts: np.ndarray) -> None:
+    """Encoder counts (6,) of true lengths [m]: (length - lo) / step plus noise [counts],
+    rounded half to even and held in [0, top]."""
+    for i in range(6):
+        raw = (lengths[i] - lo) / step + noise[i]
+        counts[i] = min(max(np.rint(raw), 0.0), float(top))
 
 
 @dataclass
@@ -68,14 +107,37 @@ class ForceTorqueSensor:
         self._noisy = bool(np.any(self.noise_std > 0))
         self._noise = _NoiseBlock(self.rng, self.noise_std)
 
-    def measure(self, wrench: np.ndarray) -> tuple[np.ndarray, tuple[bool, ...]]:
-        w = wrench + self.bias
-        if self._noisy:
-            w += self._noise.next()
-        overload = np.abs(w) > self.capacity
-        if overload.any():
-            np.clip(w, -self.capacity, self.capacity, out=w)
-        return np.rint(w / self.resolution) * self.resolution, tuple(overload.tolist())
+    def measure(self, wrench: np.ndarray, sign: float = 1.0) -> tuple[np.ndarray,
+                                                                      tuple[bool, ...]]:
+        """The reading of the true wrench sign * wrench (6,), and the overload flags."""
+        out, overload = np.empty(6), np.empty(6)
+        noise = self._noise.next() if self._noisy else _NO_NOISE
+        if ft_measure(np.asarray(wrench, dtype=float), sign, self.bias, noise, self.capacity,
+                      self.resolution, out, overload):
+            return out, tuple(bool(x) for x in overload)
+        return out, _NO_OVERLOAD
+
+
+_NO_OVERLOAD = (False,) * 6
+
+
+@kernel
+def ft_measure(wrench: np.ndarray, sign: float, bias: np.ndarray, noise: np.ndarray,
+               capacity: np.ndarray, resolution: np.ndarray, out: np.ndarray,
+               overload: np.ndarray) -> bool:
+    """The reading (6,) of the true wrench sign * wrench: + bias + noise, saturated at the
+    capacity (1.0 in overload per saturated axis), quantized to the resolution; any
+    overload?"""
+    any_over = False
+    for i in range(6):
+        w = sign * wrench[i] + bias[i] + noise[i]
+        over = abs(w) > capacity[i]
+        overload[i] = 1.0 if over else 0.0
+        if over:
+            any_over = True
+            w = min(max(w, -capacity[i]), capacity[i])
+        out[i] = np.rint(w / resolution[i]) * resolution[i]
+    return any_over
 
 
 class _NoiseBlock:

@@ -167,6 +167,7 @@ class SlidingModeController:
         self.prm = _pack_gains(g, self.leg_force_limit)
         self.state = np.zeros(sm.N_CS)   # u, filter x, filter v (app.core.sliding_mode CS_*)
         self._no_observer = np.zeros((1, 1)), np.zeros((4, 6))
+        self._arrays: tuple[np.ndarray, ...] | None = None
 
     @property
     def acceleration_command(self) -> np.ndarray:
@@ -187,14 +188,23 @@ class SlidingModeController:
             return self._no_observer
         return self.observer.matrices(self.period)
 
-    def step_into(self, dt: float, pose, X_d, Xd_dot, Xd_ddot, J, out: np.ndarray) -> int:
-        """`step` writing into out (N_OUT, `app.core.sliding_mode` OUT_*); returns its code."""
+    def kernel_arrays(self, dt: float) -> tuple[np.ndarray, ...]:
+        """The packed arguments of `app.core.sliding_mode.step` for period dt [s]:
+        kinds, prm, H, w, state, and the model's prm, Mc, Gc."""
         if dt != self.period:
             self.period = float(dt)
-        H, w = self.observer_arrays()
-        m = self._model
-        return sm.step(self.kinds, self.prm, H, w, self.state, m.prm, m.Mc, m.Gc, dt,
-                       pose, X_d, Xd_dot, Xd_ddot, J, out)
+            self._arrays = None
+        if self._arrays is None:
+            H, w = self.observer_arrays()
+            m = self._model
+            self._arrays = (self.kinds, self.prm, H, w, self.state, m.prm, m.Mc, m.Gc)
+        return self._arrays
+
+    def step_into(self, dt: float, pose, X_d, Xd_dot, Xd_ddot, J, out: np.ndarray) -> int:
+        """`step` writing into out (N_OUT, `app.core.sliding_mode` OUT_*); returns its code."""
+        kinds, prm, H, w, state, mprm, Mc, Gc = self.kernel_arrays(dt)
+        return sm.step(kinds, prm, H, w, state, mprm, Mc, Gc, dt, pose, X_d, Xd_dot, Xd_ddot,
+                       J, out)
 
     def step(self, dt: float, pose_measured, X_d, Xd_dot, Xd_ddot, J) -> ControlOutput:
         """One control period.

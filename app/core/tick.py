@@ -1,4 +1,4 @@
-"""One control period of the haptic device, around the controller: `sense` and `act`.
+"""One control period of the haptic device: `sense`, the controller, `act` (`period`).
 
     sense:  encoder lengths, F/T reading  -> checks -> FK (warm-started, the loop's
             Jacobian) -> hand wrench (tare, base frame) -> reference (admittance,
@@ -12,6 +12,8 @@ f_d = J^T tau^f): it is a generalized force on the platform, not an actuator
 command, so it is added after the faults as the leg forces J^-T (-f_d) that
 exert it, and the faulty actuators do not scale it.
 
+`period` runs the three for the compiled controllers (`app.core.sliding_mode`)
+in one call; a controller written in Python runs between `sense` and `act`.
 Everything a tick produces goes into one sample buffer (layout S_* below),
 which `app.haptics.loop.HapticSample` reads. Safety trips are returned as codes
 (TRIP_*) with their numbers in S_TRIP_INFO; the loop writes the messages.
@@ -23,7 +25,7 @@ import math
 
 import numpy as np
 
-from app.core import admittance, faults, kinematics, linalg, safety
+from app.core import admittance, faults, kinematics, linalg, safety, sliding_mode
 from app.core.jit import kernel
 
 # sample buffer layout
@@ -40,7 +42,8 @@ S_WRENCH_SENSOR = 71
 S_TRIP_INFO = 77                # 3 numbers whose meaning depends on the trip code
 S_HANDLE_OFFSET = 80
 S_SATURATED = 86
-N_SAMPLE = 92
+S_CONTROL = 92                  # the controller's output (app.core.sliding_mode OUT_*)
+N_SAMPLE = S_CONTROL + sliding_mode.N_OUT
 
 # loop state ls: pose, leg velocity (filtered), last leg lengths, lengths FK solved for
 LS_POSE, LS_LEG_VEL, LS_LENGTHS, LS_FK_LENGTHS, LS_HAVE_FK, LS_HAVE_J, N_LS = (
@@ -56,6 +59,7 @@ ADMITTANCE, TRAJECTORY, HOLD = 0, 1, 2
  TRIP_SPEED, TRIP_RATE) = range(7)
 FK_MAX_ITER = 30
 HOLD_ENDED = 256               # flag in act's result: the hold time ended this tick
+CONTROLLED, CONTROL_FAILED = 1 << 12, 1 << 13   # flags in period's result
 
 
 @kernel
@@ -214,3 +218,42 @@ def act(saf_prm: np.ndarray, ss: np.ndarray, t: float, dt: float, controlled: bo
             applied[i] = applied[i] + legs[i]
     return code
 
+
+
+@kernel
+def period(a: np.ndarray, b: np.ndarray, geo: np.ndarray, home: np.ndarray, ls: np.ndarray,
+           J: np.ndarray, ss: np.ndarray, handle: np.ndarray, bias: np.ndarray,
+           adm_coef: np.ndarray, adm_limits: np.ndarray, adm_prm: np.ndarray,
+           adm_state: np.ndarray, mode: int, read_ok: bool, t: float, dt: float,
+           lengths: np.ndarray, wrench_sensor: np.ndarray, feedback: np.ndarray,
+           ref_in: np.ndarray, kinds: np.ndarray, ctl_prm: np.ndarray, H: np.ndarray,
+           w: np.ndarray, cs: np.ndarray, model_prm: np.ndarray, Mc: np.ndarray, Gc: np.ndarray,
+           saf_prm: np.ndarray, fd: np.ndarray, fault_legs: np.ndarray,
+           fault_terms: np.ndarray, buf: np.ndarray) -> int:
+    """`sense`, the sliding-mode controller and `act` of one tick.
+
+    Returns sense's TRIP_* code in bits 0-7, act's in bits 16-23 (with its
+    HOLD_ENDED flag shifted by 16), CONTROLLED (bit 12) when the controller ran and
+    CONTROL_FAILED (bit 13) when its forces were not finite.
+    """
+    result = sense(a, b, geo, home, ls, J, ss, handle, bias, adm_coef, adm_limits, adm_prm,
+                   adm_state, mode, read_ok, t, dt, lengths, wrench_sensor, feedback, ref_in,
+                   buf)
+    out = buf[S_CONTROL:S_CONTROL + sliding_mode.N_OUT]
+    controlled = False
+    if ss[safety.SS_CODE] == safety.RUNNING:
+        code = sliding_mode.step(kinds, ctl_prm, H, w, cs, model_prm, Mc, Gc, dt,
+                                 buf[S_POSE:S_POSE + 6], buf[S_REF_POSE:S_REF_POSE + 6],
+                                 buf[S_REF_VEL:S_REF_VEL + 6], buf[S_REF_ACC:S_REF_ACC + 6], J,
+                                 out)
+        if code == sliding_mode.OK:
+            controlled = True
+            result |= CONTROLLED
+        else:
+            safety.trip(ss, t)
+            result |= CONTROL_FAILED
+    done = act(saf_prm, ss, t, dt, controlled,
+               out[sliding_mode.OUT_X2:sliding_mode.OUT_X2 + 6],
+               out[sliding_mode.OUT_TAU:sliding_mode.OUT_TAU + 6], fd, J, ls, fault_legs,
+               fault_terms, buf)
+    return result | (done << 16)

@@ -34,10 +34,11 @@ from app.control.controllers import (
 from app.control.faults import NO_FAULTS, Disturbance, FaultSet, FaultState
 from app.core import sliding_mode as sm
 from app.core import tick as core
+from app.core.safety import OFF as OFF_CODE
 from app.device import HapticDevice
 from app.errors import HapticTeleopError
 from app.haptics.admittance import Admittance, Reference
-from app.haptics.safety import OFF, SafetySupervisor, motion_message
+from app.haptics.safety import SafetySupervisor, motion_message
 from app.haptics.wrench import HandleWrench
 from app.kinematics import KinematicsError, StewartGeometry, fk_failure, stroke_message
 
@@ -47,9 +48,11 @@ FK_TOLERANCE = 1e-10  # [m] on every leg-length residual, each tick
 
 # A reference trajectory: t [s] -> (X_d, dX_d/dt, d2X_d/dt2), each (6,).
 Trajectory = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
-# The control output inside the sample buffer.
-_S_CONTROL = core.N_SAMPLE
-_N_BUFFER = core.N_SAMPLE + sm.N_OUT
+_S_CONTROL = core.S_CONTROL
+_X2 = slice(_S_CONTROL + sm.OUT_X2, _S_CONTROL + sm.OUT_X2 + 6)
+_TAU = slice(_S_CONTROL + sm.OUT_TAU, _S_CONTROL + sm.OUT_TAU + 6)
+_APPLIED = slice(core.S_TAU_APPLIED, core.S_TAU_APPLIED + 6)
+_OFFSET = slice(core.S_HANDLE_OFFSET, core.S_HANDLE_OFFSET + 6)
 
 
 class HapticSample:
@@ -144,7 +147,11 @@ class HapticLoop:
         self._ref_in = np.zeros(18)
         self._velocity = np.zeros(6)                 # x2_hat: the handle's velocity
         self._handle = handle_wrench.packed()
-        self._no_admittance = (np.zeros((6, 10)), np.zeros(6), np.zeros(4), np.zeros(20))
+        self._static = (geometry.a, geometry.b, self._geo, self._home)
+        self._admittance_arrays = ((admittance.coef, admittance.limits, admittance.prm,
+                                    admittance.state) if admittance is not None else
+                                   (np.zeros((6, 10)), np.zeros(6), np.zeros(4), np.zeros(20)))
+        self._virtual_hand = device.supports_virtual_hand
 
     @property
     def disturbance(self) -> Disturbance:
@@ -207,8 +214,8 @@ class HapticLoop:
         return sample
 
     def _tick(self, feedback_base=None, hold_at=None) -> HapticSample:
-        t, dt, safety, ls = self.t, self.dt, self.safety, self.ls
-        buf = np.empty(_N_BUFFER)
+        t, dt, safety = self.t, self.dt, self.safety
+        buf = np.empty(core.N_SAMPLE)
         wrench, overload, read_ok = _ZERO6, False, True
         try:
             lengths = _f64(self.device.read_leg_lengths())
@@ -216,34 +223,39 @@ class HapticLoop:
             wrench, overload = _f64(reading.wrench_sensor), reading.any_overload
         except HapticTeleopError as exc:
             safety.trip(t, f"device read failed: {exc}")
-            lengths, wrench, read_ok = ls[core.LS_LENGTHS:core.LS_LENGTHS + 6].copy(), _ZERO6, False
+            lengths = self.ls[core.LS_LENGTHS:core.LS_LENGTHS + 6].copy()
+            wrench, read_ok = _ZERO6, False
         feedback = _ZERO6 if feedback_base is None or not self.feedback_enabled else _f64(
             feedback_base)
-        mode = self._reference_mode(t, hold_at)
-        adm = self.admittance
-        coef, limits, prm, state = ((adm.coef, adm.limits, adm.prm, adm.state) if adm is not None
-                                    else self._no_admittance)
-        g = self.geometry
-        code = core.sense(g.a, g.b, self._geo, self._home, ls, self.J, safety.ss, self._handle,
-                          self.handle_wrench.bias, coef, limits, prm, state, mode, read_ok, t, dt,
-                          lengths, wrench, feedback, self._ref_in, buf)
-        if code != core.TRIP_NONE:
-            safety.tripped(t, self._trip_message(code, buf, lengths))
-        controlled = safety.running and self._control(t, dt, buf)
-        x2_hat = buf[_S_CONTROL + sm.OUT_X2:_S_CONTROL + sm.OUT_X2 + 6]
-        if controlled:
-            self._velocity = x2_hat
-        result = core.act(safety.prm, safety.ss, t, dt, controlled, x2_hat,
-                          buf[_S_CONTROL + sm.OUT_TAU:_S_CONTROL + sm.OUT_TAU + 6], self._fd,
-                          self.J, ls, *self.faults.packed, buf)
-        if result & core.HOLD_ENDED:
+        sense_args = (*self._static, self.ls, self.J, safety.ss, self._handle,
+                      self.handle_wrench.bias, *self._admittance_arrays,
+                      self._reference_mode(t, hold_at), read_ok, t, dt, lengths, wrench, feedback,
+                      self._ref_in)
+        act_args = (safety.prm, self._fd, *self.faults.packed, buf)
+        controller = self.controller
+        if isinstance(controller, SlidingModeController):  # compiled: one call for the period
+            result = core.period(*sense_args, *controller.kernel_arrays(dt), *act_args)
+            controlled = bool(result & core.CONTROLLED)
+            if result & core.CONTROL_FAILED:
+                safety.tripped(t, f"controller failed: {not_finite_message(buf[:6])}")
+            trip, done = result & 0xFF, result >> 16
+        else:
+            trip = core.sense(*sense_args, buf)
+            controlled = safety.running and self._control(t, dt, buf)
+            done = core.act(safety.prm, safety.ss, t, dt, controlled, buf[_X2], buf[_TAU],
+                            self._fd, self.J, self.ls, *self.faults.packed, buf)
+        if trip:
+            safety.tripped(t, self._trip_message(trip, buf, lengths))
+        if done & core.HOLD_ENDED:
             safety.hold_ended(t)
-        if result & 0xFF:
-            safety.tripped(t, self._trip_message(result & 0xFF, buf, lengths))
-        self._actuate(t, buf[core.S_TAU_APPLIED:core.S_TAU_APPLIED + 6])
+        if done & 0xFF:
+            safety.tripped(t, self._trip_message(done & 0xFF, buf, lengths))
+        if controlled:
+            self._velocity = buf[_X2]
+        self._actuate(t, buf)
         clamped = None
-        if adm is not None and buf[core.S_CLAMP] != 0.0:
-            clamped = adm.clamp_message(buf[core.S_CLAMP:core.S_CLAMP + 5])
+        if buf[core.S_CLAMP] != 0.0 and self.admittance is not None:
+            clamped = self.admittance.clamp_message(buf[core.S_CLAMP:core.S_CLAMP + 5])
         sample = HapticSample(t, buf, safety.state, safety.last_reason, overload, controlled,
                               clamped)
         self.last = sample
@@ -260,21 +272,17 @@ class HapticLoop:
         return core.ADMITTANCE
 
     def _control(self, t: float, dt: float, buf: np.ndarray) -> bool:
-        """The controller's step into buf; False (and a trip) when it cannot compute."""
-        pose = buf[core.S_POSE:core.S_POSE + 6]
-        xd, vd = buf[core.S_REF_POSE:core.S_REF_POSE + 6], buf[core.S_REF_VEL:core.S_REF_VEL + 6]
-        ad = buf[core.S_REF_ACC:core.S_REF_ACC + 6]
-        out = buf[_S_CONTROL:]
-        controller = self.controller
+        """A Python controller's step into buf; False (and a trip) when it cannot compute."""
+        b = buf
         try:
-            if isinstance(controller, SlidingModeController):  # compiled: no Python objects
-                if controller.step_into(dt, pose, xd, vd, ad, self.J, out) != sm.OK:
-                    raise HapticTeleopError(not_finite_message(pose))
-            else:
-                _write_output(controller.step(dt, pose, xd, vd, ad, self.J.copy()), out)
+            out = self.controller.step(dt, b[core.S_POSE:core.S_POSE + 6],
+                                       b[core.S_REF_POSE:core.S_REF_POSE + 6],
+                                       b[core.S_REF_VEL:core.S_REF_VEL + 6],
+                                       b[core.S_REF_ACC:core.S_REF_ACC + 6], self.J.copy())
         except HapticTeleopError as exc:
             self.safety.trip(t, f"controller failed: {exc}")
             return False
+        _write_output(out, buf[_S_CONTROL:])
         return True
 
     def _trip_message(self, code: int, buf: np.ndarray, lengths: np.ndarray) -> str:
@@ -289,18 +297,17 @@ class HapticLoop:
         motion = code - core.TRIP_VELOCITY_NOT_FINITE + 1  # app.core.safety MOTION_*
         return motion_message(motion, float(info[0]), self.safety.config) or f"trip {code}"
 
-    def _actuate(self, t: float, tau: np.ndarray) -> None:
+    def _actuate(self, t: float, buf: np.ndarray) -> None:
         device = self.device
         try:
-            if self.safety.state == OFF:
+            if self.safety.ss[0] == OFF_CODE:
                 device.forces_off()
             else:
-                device.command_leg_forces(tau)
-            if device.supports_virtual_hand:
+                device.command_leg_forces(buf[_APPLIED])
+            if self._virtual_hand:
                 wrench = None
                 if self.operator is not None:
-                    offset = self.ls[core.LS_POSE:core.LS_POSE + 6] - self._home
-                    wrench = self.operator.hand_wrench(t, offset, self._velocity)
+                    wrench = self.operator.hand_wrench(t, buf[_OFFSET], self._velocity)
                 w = _ZERO6 if wrench is None else wrench
                 if not math.isfinite(sum(w.tolist())):
                     w = _ZERO6

@@ -16,6 +16,7 @@ F/T sensor measures it, as it would a real hand.
 
 from __future__ import annotations
 
+import functools
 import math
 import threading
 from dataclasses import dataclass
@@ -43,6 +44,11 @@ class HandConfig:
         if not self.max_force > 0:
             raise ValueError(f"hand max_force must be > 0, got {self.max_force}")
 
+    @functools.cached_property
+    def gains(self) -> tuple[np.ndarray, np.ndarray]:
+        """(stiffness, damping) as arrays (6,), made once: the hand pushes at 1 kHz."""
+        return np.array(self.stiffness, dtype=float), np.array(self.damping, dtype=float)
+
     def equilibrium_fraction(self, admittance_stiffness: float, axis: int = 0) -> float:
         """Where a held target puts the handle against the admittance: K_h / (K_h + K)."""
         k = self.stiffness[axis]
@@ -50,7 +56,7 @@ class HandConfig:
 
 
 def spring_damper(config: HandConfig, target_offset, handle_offset, handle_velocity) -> np.ndarray:
-    k, d = np.asarray(config.stiffness), np.asarray(config.damping)
+    k, d = config.gains
     w = k * (np.asarray(target_offset) - handle_offset) - d * handle_velocity
     norm = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
     if norm > config.max_force:

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from app.config import MAX_DURATION_S, read_text
+from app.core.jit import kernel
 from app.errors import InputError
 
 WRENCH_COLUMNS = ("fx", "fy", "fz", "tx", "ty", "tz")
@@ -96,8 +97,17 @@ class BandLimitedRandom:
             return 0.0
         fade = min(1.0, (t - self.t0) / self.ramp) if self.ramp > 0 else 1.0
         tau = t - self.t0
-        total = float(np.sin(self._f * tau + self._p).sum())  # one call: this runs at 1 kHz
-        return fade * self.std * math.sqrt(2.0 / self.components) * total
+        return fade * self.std * math.sqrt(2.0 / self.components) * _sine_sum(self._f, self._p,
+                                                                              tau)
+
+
+@kernel
+def _sine_sum(omega: np.ndarray, phase: np.ndarray, t: float) -> float:
+    """sum_k sin(omega_k t + phase_k), compiled: an operator's hand runs at 1 kHz."""
+    total = 0.0
+    for k in range(omega.shape[0]):
+        total += math.sin(omega[k] * t + phase[k])
+    return total
 
 
 class _Cursor:
@@ -156,8 +166,17 @@ class Channels:
 
     signals: tuple = (Constant(),) * 6
 
+    def __post_init__(self) -> None:
+        # Zero constants are skipped: most channels of an operator are idle.
+        active = tuple((i, s) for i, s in enumerate(self.signals)
+                       if not (isinstance(s, Constant) and s.level == 0.0))
+        object.__setattr__(self, "_active", active)
+
     def value(self, t: float) -> np.ndarray:
-        return np.array([s.value(t) for s in self.signals])
+        out = np.zeros(len(self.signals))
+        for i, s in self._active:  # type: ignore[attr-defined]  # set in __post_init__
+            out[i] = s.value(t)
+        return out
 
 
 def read_csv_channels(path: str | Path, columns: tuple[str, ...] = WRENCH_COLUMNS,
