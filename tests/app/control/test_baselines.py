@@ -29,8 +29,9 @@ def test_make_controller_finds_the_baselines_and_names_them():
         make_controller("pid", PRESETS["simulation"], MODEL, 1e-3)
 
 
-def _step(c, pose, xd, vd=np.zeros(6), ad=np.zeros(6)):
-    return c.step(1e-3, pose, xd, vd, ad, np.eye(6))
+def _step(c, pose, xd, ad=None):
+    ad = np.zeros(6) if ad is None else ad
+    return c.step(1e-3, pose, xd, np.zeros(6), ad, np.eye(6))
 
 
 def test_computed_torque_is_pd_plus_model_feedforward():
