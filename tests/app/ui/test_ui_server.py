@@ -202,3 +202,206 @@ def test_cli_bad_input_exits_2(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith("haptic-teleop: error:") and len(err.strip().splitlines()) == 1
+
+
+def test_run_scenario_refuses_a_bad_file_in_the_ui_process(ui, tmp_path):
+    """An empty replay recording would kill the engine: nothing is sent."""
+    (tmp_path / "operator.npz").write_bytes(b"")
+    (tmp_path / "s.toml").write_text(f'name = "x"\n[operator]\ntype = "replay"\n'
+                                     f'session = "{tmp_path / "operator.npz"}"\n')
+    fake = ui.engine
+    ui.panel.scenario_path.value = str(tmp_path / "s.toml")   # from Python: accepted
+    fake.sent.clear()
+    ui.panel._run_scenario(SimpleNamespace(client_id=None, client=None))
+    assert fake.sent == []
+    ui.panel.scenario_path.value = "thesis-teleop"
+    ui.panel._run_scenario(SimpleNamespace(client_id=None, client=None))
+    assert [c for c, _ in fake.sent] == ["load_scenario", "start"]
+
+
+def _get(url: str) -> int:
+    import urllib.request
+
+    with urllib.request.urlopen(url, timeout=10) as r:
+        return r.status
+
+
+def test_killing_the_engine_under_the_ui_then_restarting_it():
+    import os
+    import signal
+
+    from app.ui.app import UiApp
+
+    app = UiApp(EngineProcess(EngineSpec()), port=0)
+    try:
+        pid = app.engine.process.pid
+        os.kill(pid, signal.SIGKILL)
+        end = time.monotonic() + 5
+        while app.engine_down is None and time.monotonic() < end:
+            time.sleep(0.02)
+        assert app.engine_down == "died: killed by SIGKILL"
+        assert _wait_for(lambda: "engine process died: killed by SIGKILL"
+                         in app.panel.status.content)
+        assert app.panel.restart.visible
+        assert _get(f"http://127.0.0.1:{app.port}/") == 200        # still serving
+        app.panel.fb_gain.value = 0.5                              # the UI still takes input
+        app.panel._restart(SimpleNamespace(client_id=None, client=None))
+        assert app.engine.alive and app.engine.process.pid != pid
+        assert app.engine_down is None and app.engine.deaths == ["killed by SIGKILL"]
+        app.send("start")
+        assert _wait_for(lambda: app.engine.current[0].state == "running")
+        assert _wait_for(lambda: "**Status:** running" in app.panel.status.content)
+        assert not app.panel.restart.visible
+        assert app.engine.current[0].feedback_enabled     # the widgets' settings, resent
+    finally:
+        app.close()
+
+
+def _wait_for(predicate, timeout=5.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def _engine_child(ui_pid: int) -> int:
+    """The UI process's engine child (not multiprocessing's resource tracker)."""
+    from pathlib import Path
+
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            cmd = (stat.parent / "cmdline").read_bytes()
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == ui_pid and b"spawn_main" in cmd and b"resource_tracker" not in cmd:
+            return int(stat.parent.name)
+    raise AssertionError("no engine process under the UI")
+
+
+class _Lines:
+    """A pipe's lines as they come, read by a thread (a hung child never hangs the test)."""
+
+    def __init__(self, stream) -> None:
+        import queue
+        import threading
+
+        self.queue, self.seen = queue.Queue(), []
+        threading.Thread(target=lambda: [self.queue.put(x) for x in stream], daemon=True).start()
+
+    def expect(self, text: str, timeout: float = 60.0) -> str:
+        import queue
+
+        end = time.monotonic() + timeout
+        while (left := end - time.monotonic()) > 0:
+            try:
+                line = self.queue.get(timeout=left)
+            except queue.Empty:
+                break
+            self.seen.append(line)
+            if text in line:
+                return line
+        raise AssertionError(f"{text!r} not in {self.seen}")
+
+    def rest(self, timeout: float = 5.0) -> str:
+        import contextlib
+        import queue
+
+        with contextlib.suppress(queue.Empty):
+            while True:
+                self.seen.append(self.queue.get(timeout=timeout))
+        return "".join(self.seen)
+
+
+def test_ui_command_survives_an_engine_death_and_never_exits_0():
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    ui = subprocess.Popen([sys.executable, "-m", "app.cli", "ui", "--port", "0",
+                           "--no-browser"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                          text=True)
+    out, err = _Lines(ui.stdout), _Lines(ui.stderr)
+    try:
+        url = out.expect("UI at http://127.0.0.1:").split("UI at ")[1].split()[0]
+        assert not url.endswith(":0/")                     # the port actually used
+        os.kill(_engine_child(ui.pid), signal.SIGKILL)
+        err.expect("engine process died (killed by SIGKILL)")
+        assert _get(url) == 200 and ui.poll() is None       # still serving
+        ui.send_signal(signal.SIGTERM)
+        code = ui.wait(30)
+    finally:
+        if ui.poll() is None:
+            ui.kill()
+            ui.wait()
+    rest = err.rest(1.0)
+    assert code == 1
+    assert "the engine process died 1 time(s)" in rest and "Traceback" not in rest
+
+
+def test_ui_on_a_busy_port_fails_with_one_line(capsys):
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        assert main(["ui", "--port", str(port), "--no-browser"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (f"haptic-teleop: error: --port {port}: already in use on 127.0.0.1 "
+                   "(another program serves there; choose another --port, or --port 0 "
+                   "for any free port)")
+
+
+def _playback_dirs() -> set:
+    import tempfile
+    from pathlib import Path
+
+    return set(Path(tempfile.gettempdir()).glob("haptic-teleop-playback-*"))
+
+
+@pytest.mark.parametrize("port", ["busy", "70000", "-1"])
+def test_playback_bad_or_busy_port_is_one_line_and_leaves_nothing(port, tmp_path, capsys):
+    import socket
+
+    (tmp_path / "session.viser").write_bytes(b"recording")
+    before = _playback_dirs()
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        p = str(busy.getsockname()[1]) if port == "busy" else port
+        assert main(["playback", str(tmp_path), "--port", p]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"haptic-teleop: error: --port {p}: ") and err.count("\n") == 1
+    assert ("already in use" in err) == (port == "busy")
+    assert _playback_dirs() == before and sorted(tmp_path.iterdir()) == [
+        tmp_path / "session.viser"]
+
+
+def test_playback_serves_the_client_and_the_recording_in_place(tmp_path):
+    import threading
+    import urllib.error
+    import urllib.request
+    from importlib import resources
+    from pathlib import Path
+
+    from app.session.playback import make_server
+
+    rec = tmp_path / "session.viser"
+    rec.write_bytes(b"\x00recording")
+    with resources.as_file(resources.files("viser") / "client" / "build" / "index.html") as page:
+        before = _playback_dirs()
+        with make_server(rec, Path(page), 0) as httpd:
+            threading.Thread(target=httpd.serve_forever, daemon=True).start()
+            base = f"http://127.0.0.1:{httpd.server_address[1]}"
+            with urllib.request.urlopen(f"{base}/index.html?playbackPath=session.viser") as r:
+                assert r.read() == Path(page).read_bytes()
+            with urllib.request.urlopen(f"{base}/session.viser") as r:
+                assert r.read() == rec.read_bytes()
+            with pytest.raises(urllib.error.HTTPError, match="404"):
+                urllib.request.urlopen(f"{base}/../etc/passwd")
+            httpd.shutdown()
+        assert _playback_dirs() == before
