@@ -2,7 +2,8 @@
 `HapticLoop` from `build_loop` in this process, the MuJoCo plant behind the pty
 emulators in their own (2 cores shared). Figures: control ticks per wall second (1000 is
 the target, `step` never runs faster) and bus cycles per wall second (the
-computed maximum at 57600 bps is ~29.3 Hz with goal currents).
+computed maximum at 57600 bps is ~9.6 Hz with goal currents and the manual's gaps,
+~29.3 Hz back to back).
 """
 
 from __future__ import annotations

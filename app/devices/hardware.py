@@ -43,7 +43,9 @@ after the reset pose was reached (within `first_data_timeout_s`, else a
 the stale data of before the reset. Until then a read that times out is not
 a fault, only a missing report (a reply late under load is asked for again).
 
-Safety. Any driver error, a sensor silent for `sensor_timeout_s`, or
+Safety. Any driver error (but a lost position reply: an actuator is faulted
+only once silent for `actuator_timeout_s`), a sensor silent for
+`sensor_timeout_s`, or
 `max_late_streak` consecutive periods each overrunning by more than
 `late_tolerance_s` is a fault: the bus stops sending goals (the servos hold
 their last goal; later leg forces are ignored) for `hold_s` or until
@@ -86,6 +88,7 @@ from drivers.mightyzap import MightyZapBus
 from drivers.rft import RftSensor
 
 PERIOD_S = 0.001
+OPEN_TIMEOUT_S = 0.3   # reply timeout while opening and configuring [s]
 BUS_THREAD_NICE = -10  # the bus thread's priority, where allowed (it waits for replies)
 
 
@@ -151,9 +154,13 @@ class HardwareDevice(HapticDevice):
     # -- open, check, configure -------------------------------------------------------
     def _open(self, actuators_port: str, ft_port: str) -> None:
         cfg = self.config
-        self.bus = MightyZapBus(actuators_port, cfg.bus_baud, timeout_s=self.bus_timeout_s,
-                                retries=cfg.bus_retries, echo=cfg.echo, profile=cfg.profile)
-        self.sensor = RftSensor(ft_port, cfg.sensor_baud)
+        # The open is not real-time: generous timeouts (a late reply is no fault here),
+        # the computed real-time one from the end of the open on.
+        self.bus = MightyZapBus(actuators_port, cfg.bus_baud,
+                                timeout_s=max(self.bus_timeout_s, OPEN_TIMEOUT_S),
+                                retries=max(cfg.bus_retries, 2), echo=cfg.echo,
+                                profile=cfg.profile)
+        self.sensor = RftSensor(ft_port, cfg.sensor_baud, timeout_s=OPEN_TIMEOUT_S)
         for device_id in self.ids:
             status = self.bus.ping(device_id)
             if status.overload or status.voltage_error:
@@ -176,8 +183,9 @@ class HardwareDevice(HapticDevice):
         self.sensor.set_output_rate(cfg.sensor_rate_hz)
         self.sensor.set_filter(cfg.sensor_filter_hz)
         self.sensor.start_streaming()
-        self.sensor.next_sample(timeout_s=max(0.2, 5.0 / cfg.sensor_rate_hz))
+        self.sensor.next_sample(timeout_s=max(OPEN_TIMEOUT_S, 5.0 / cfg.sensor_rate_hz))
         self.tare()
+        self.bus.timeout_s, self.bus.retries = self.bus_timeout_s, cfg.bus_retries
 
     def tare(self) -> None:
         """Sensor bias: the current reading becomes zero (handle untouched)."""
@@ -395,15 +403,22 @@ class HardwareDevice(HapticDevice):
             self._late_streak = 0
 
     def _read_positions(self) -> None:
-        """One load per actuator. Before the reset has armed the device, an actuator that
-        does not answer is only not reported yet (the reset waits for it, then names it)."""
+        """One load per actuator. A reply lost (after the retries) keeps that actuator's
+        last count for this cycle; only one silent for `actuator_timeout_s` is a fault, as
+        a sensor silent for `sensor_timeout_s` is. Before the reset has armed the device,
+        a silent actuator is only not reported yet (the reset waits for it, then names it)."""
         counts = []
-        for device_id in self.ids:
+        previous = self._measured_counts
+        for k, device_id in enumerate(self.ids):
             try:
                 counts.append(self.bus.present_position(device_id))
-            except (DriverTimeout, DriverChecksumError):
-                if self._armed:
-                    raise
+            except (DriverTimeout, DriverChecksumError) as exc:
+                if not self._armed or previous is None:
+                    continue
+                silent = time.monotonic() - self._reported.get(device_id, 0.0)
+                if silent > self.config.actuator_timeout_s:
+                    raise type(exc)(f"{exc}; no position for {silent * 1e3:.0f} ms") from None
+                counts.append(previous[k])
                 continue
             self._reported[device_id] = time.monotonic()
         if len(counts) < len(self.ids):

@@ -45,6 +45,7 @@ class HardwareConfig:
     hold_s: float = 0.5                      # after a fault: hold, then force off [s]
     watchdog_s: float = 1.0                  # no `step` for this long -> forces off [s]
     sensor_timeout_s: float = 0.1            # no F/T frame for this long -> fault [s]
+    actuator_timeout_s: float = 0.35         # no position from an actuator this long -> fault
     reset_timeout_s: float = 5.0             # to reach the reset pose [s]
     reset_tolerance_counts: int = 1          # reached = within this many counts
     first_data_timeout_s: float = 2.0        # after reset: every actuator and the sensor [s]

@@ -65,7 +65,7 @@ def test_five_emulated_starts_under_a_parallel_cpu_load_never_trip(monkeypatch):
     finally:
         busy.terminate()
         busy.join(5)
-    events = [(e.t, e.reason) for engine in engines for e in engine.loop.safety.events]
+    events = [(e.time, e.reason) for engine in engines for e in engine.loop.safety.events]
     print(f"outcomes {outcomes}, safety events {events}")
     assert not [e for e in events if e[0] < START_S], events
     assert outcomes == ["ok"] * 5, outcomes

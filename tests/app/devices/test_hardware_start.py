@@ -100,12 +100,14 @@ def test_a_reply_lost_before_the_reset_completes_is_asked_again_not_a_fault(desc
         hw.bus.faults.drop_next(3, device_id=2)  # late replies while the reset waits
         device.reset()
         assert device.fault is None and hw.bus.faults.dropped == 3
-        hw.bus.faults.drop_next(1, device_id=2)  # armed now: a lost reply is a fault
-        device.step()
+        hw.bus.faults.drop_next(1, device_id=2)  # armed now: one lost reply is tolerated
+        time.sleep(0.5)
+        assert device.fault is None and hw.bus.faults.dropped == 4
+        hw.bus.faults.drop_next(100000, device_id=2)  # silent for actuator_timeout_s: fault
         for _ in range(400):
             if device.fault:
                 break
             time.sleep(0.005)
-        assert "MightyZap ID 2" in device.fault
+        assert "MightyZap ID 2" in device.fault and "no position for" in device.fault
     finally:
         device.close()
