@@ -57,8 +57,15 @@ def _metrics_table(controllers: dict[str, dict]) -> list[str]:
     return lines
 
 
+def _compare(a: float, b: float, tol: float = 0.02) -> str:
+    """How a compares with b: "less", "more", or "about equal" within `tol` relative."""
+    if a < (1 - tol) * b:
+        return "less"
+    return "more" if a > (1 + tol) * b else "about equal"
+
+
 def claims(controllers: dict[str, dict]) -> list[str]:
-    """What the numbers say about the thesis's chattering and peaking claims."""
+    """What the numbers say about the thesis's chattering, reaching and peaking claims."""
     out = []
     def ok(name):
         return name in controllers and controllers[name]["chattering_n_per_s"] is not None
@@ -66,17 +73,23 @@ def claims(controllers: dict[str, dict]) -> list[str]:
     others = [n for n in ("FTC-NFTSMC2-QPRL", "FTC-NFTSMC2-DPRL") if ok(n)]
     if ok(nrl) and others:
         c = {n: controllers[n]["chattering_n_per_s"] for n in (nrl, *others)}
-        lower = [n for n in others if c[nrl] < c[n]]
-        verdict = ("holds" if len(lower) == len(others) else
-                   "does not hold" if not lower else "holds against " + ", ".join(lower))
+        verdicts = {n: _compare(c[nrl], c[n]) for n in others}
+        verdict = ("holds" if set(verdicts.values()) == {"less"} else "does not hold")
         out.append("- The NRL chatters less than QPRL/DPRL (thesis claim): " + verdict
-                   + " here: " + ", ".join(f"{n} {v:.3g} N/s" for n, v in c.items()) + ".")
+                   + " here: " + ", ".join(f"{n} {v:.3g} N/s" for n, v in c.items()) + " ("
+                   + ", ".join(f"{verdicts[n]} than {n}" for n in others) + ", 2 % tolerance).")
+        r = {n: controllers[n]["reaching_time_s"] for n in (nrl, *others)}
+        if r[nrl] is not None:
+            faster = all(v is None or r[nrl] < v for n, v in r.items() if n != nrl)
+            out.append("- The NRL reaches the surface first (thesis claim): "
+                       + ("holds" if faster else "does not hold") + " here: "
+                       + ", ".join(f"{n} {_f(v)} s" for n, v in r.items()) + ".")
     if ok(nrl) and ok("FTC-NFTSMC1"):
         p2, p1 = controllers[nrl]["eso_peak"], controllers["FTC-NFTSMC1"]["eso_peak"]
-        verdict = "holds" if p2 < p1 else "does not hold"
+        verdict = "holds" if _compare(p2, p1) == "less" else "does not hold"
         out.append(f"- ESO2 peaks less than ESO1 after the fault onset (thesis claim): {verdict}"
                    f" here: max |x3_hat| in the 0.5 s after it {p2:.4g} (ESO2, Proposed FTC) "
-                   f"against {p1:.4g} (ESO1, FTC-NFTSMC1).")
+                   f"against {p1:.4g} (ESO1, FTC-NFTSMC1), 2 % tolerance.")
     return out
 
 

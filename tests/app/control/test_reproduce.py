@@ -133,11 +133,15 @@ def test_markdown_states_the_claims_whichever_way_they_go():
                         "faults": "simulation", "fault_onsets_s": [5.0], "disturbance": True}}
     doc["controllers"]["FTC-NFTSMC2-QPRL"]["chattering_n_per_s"] = 5.0
     doc["controllers"]["FTC-NFTSMC1"]["eso_peak"] = 9.0
+    doc["controllers"]["Proposed FTC"]["reaching_time_s"] = 0.2
+    doc["controllers"]["FTC-NFTSMC2-QPRL"]["reaching_time_s"] = 0.5
     text = markdown_table("table4", doc)
     assert "| Proposed FTC | ours | 0.0001 |" in text
     assert "NRL chatters less than QPRL/DPRL (thesis claim): does not hold" in text
     assert "ESO2 peaks less than ESO1 after the fault onset (thesis claim): holds" in text
     assert "| not within the run |" in text
+    assert "NRL reaches the surface first (thesis claim): holds here" in text
+    assert "more than FTC-NFTSMC2-QPRL" in text
 
 
 def test_sensitivity_says_which_cause_brings_an_axis_to_the_thesis():
