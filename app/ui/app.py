@@ -26,10 +26,12 @@ from app.session.scenario import default_scenario, load_scenario
 from app.teleop.world_file import load_world
 from app.ui.control import ControlLock, WidgetGate
 from app.ui.hand import HandInput
+from app.ui.minimap import Minimap
 from app.ui.panel import Panel
 from app.ui.plots import Plots
 from app.ui.record import Recorder
-from app.ui.scene import SceneView, camera_presets
+from app.ui.scene import SceneView
+from app.ui.views import CameraViews
 from sim.errors import SimInputError
 
 
@@ -37,7 +39,7 @@ class UiApp:
     """engine: an `EngineProcess` (send, latest, current, alive, spec, shutdown)."""
 
     def __init__(self, engine, host: str = "127.0.0.1", port: int = 8080,
-                 frame_hz: float = 30.0) -> None:
+                 frame_hz: float = 30.0, foxglove_port: int | None = None) -> None:
         self.engine = engine
         self.frame_hz = frame_hz
         self.frame_ms = self.frame_cpu_ms = 0.0
@@ -47,6 +49,11 @@ class UiApp:
         self.desc = description_of(scenario)
         self.world_name = snap.world_name
         world = load_world(scenario.world if spec.scenario else spec.world)
+        self.foxglove = None
+        if foxglove_port is not None:   # first: a port in use fails before anything serves
+            from app.ui.foxglove_live import FoxgloveLive
+
+            self.foxglove = FoxgloveLive(host, foxglove_port, self.desc.sensor.height)
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         server = self.server
         server.gui.configure_theme(show_share_button=False, control_width="large")
@@ -54,20 +61,20 @@ class UiApp:
         self.gate = WidgetGate(server, self.lock, self._refuse_id)
         self.engine_down: str | None = None   # why the engine is not running, else None
         self.scene = SceneView(server, self.desc, world)
+        self.views = CameraViews(server, self.scene)
         self._world_shown = snap.world_name
         self.recorder = Recorder(server)
         tabs = server.gui.add_tab_group()
         with tabs.add_tab("Control", viser.Icon.SETTINGS):
             self.panel = Panel(server, self)
+            self.minimap = Minimap(server, world, order=self.panel.status.order + 0.5)
             self.hand = HandInput(server, self.scene, self.send, self.gate)
         with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
             self.plots = Plots(server, maxlen=int(frame_hz * 10) + 10)
         self.lock.listeners.append(lambda: self.panel.show_control(self.lock.owner))
         server.on_client_connect(self._connect)
         server.on_client_disconnect(lambda c: self.lock.disconnect(c.client_id))
-        position, look_at = camera_presets(world)["Overview"]
-        server.initial_camera.position, server.initial_camera.look_at = position, look_at
-        server.initial_camera.up_direction = (0.0, 0.0, 1.0)
+        self.views.set_initial()
         self.frame(snap, self.timing)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._frames, name="ui-frames", daemon=True)
@@ -87,13 +94,10 @@ class UiApp:
             self.send("set_world", name=name)
 
     def camera_names(self) -> tuple[str, ...]:
-        return tuple(camera_presets(self.scene.spec))
+        return self.views.names()
 
     def set_camera(self, client, name: str) -> None:
-        position, look_at = camera_presets(self.scene.spec)[name]
-        client.camera.up_direction = (0.0, 0.0, 1.0)
-        client.camera.position = position
-        client.camera.look_at = look_at   # last: setting position moves look_at
+        self.views.set(client, name)
 
     def refuse(self, client) -> None:
         if client is not None:
@@ -173,8 +177,12 @@ class UiApp:
             self.hand.update(snap)
             self.panel.update(snap, timing, self.engine_down)
             self.plots.update(snap)
+            self.views.update(snap)
+            self.minimap.update(snap)
         self.recorder.frame(snap)
         self.server.flush()
+        if self.foxglove is not None:
+            self.foxglove.log(snap)
         self.frame_ms = (time.perf_counter() - t0) * 1e3
         self.frame_cpu_ms = (time.thread_time() - c0) * 1e3
 
@@ -184,6 +192,7 @@ class UiApp:
         except (InputError, SimInputError):
             return   # a scenario's own world file: keep drawing the last one
         self.scene.set_world(world)
+        self.minimap.set_world(world)
         self.plots.clear()
         if self.panel.world.value != name and name in self.panel.world.options:
             self.gate.show(self.panel.world, name)   # follow the engine; send nothing
@@ -194,3 +203,6 @@ class UiApp:
         self._stop.set()
         self._thread.join(2.0)
         self.server.stop()
+        if self.foxglove is not None:
+            self.foxglove.stop()
+

@@ -37,6 +37,9 @@ def register(subparsers) -> None:
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
     p.add_argument("--world", default="thesis-course", help="shipped world name or world file")
     p.add_argument("--scenario", help="scenario name or file to load (its scripted operator runs)")
+    p.add_argument("--foxglove", nargs="?", type=int, const=8765, default=None, metavar="PORT",
+                   help="also serve the session live to Foxglove over its WebSocket protocol "
+                   "(default port 8765; same host as the UI)")
     add_device_options(p)
     p.set_defaults(func=run)
 
@@ -91,6 +94,10 @@ def run(args: argparse.Namespace) -> int:
 
     check_args(args)
     check_port_free(args.host, args.port)   # before the engine starts: fail in a moment
+    if args.foxglove is not None:
+        if not 0 <= args.foxglove <= 65535:
+            raise InputError(f"--foxglove {args.foxglove}: must be in 0..65535 (0: any free port)")
+        check_port_free(args.host, args.foxglove, "--foxglove")
     warning = calibration_warning(args.device, args.calibration)
     if warning:
         print(f"haptic-teleop: warning: {warning}")
@@ -100,7 +107,10 @@ def run(args: argparse.Namespace) -> int:
                       scenario=args.scenario)
     engine = EngineProcess(spec)
     try:
-        app = UiApp(engine, host=args.host, port=args.port)
+        app = UiApp(engine, host=args.host, port=args.port, foxglove_port=args.foxglove)
+    except InputError:
+        engine.shutdown()
+        raise
     except OSError as exc:
         engine.shutdown()
         raise InputError(f"--port {args.port}: cannot serve there ({exc.strerror})") from None
@@ -114,6 +124,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"haptic-teleop: warning: --host {args.host} exposes the UI, and control of "
               "the device, to the network without authentication")
     print(f"haptic-teleop: UI at {url}  (Ctrl-C to stop)", flush=True)
+    if app.foxglove is not None:
+        print(f"haptic-teleop: Foxglove at ws://{host}:{app.foxglove.port}", flush=True)
     if not args.no_browser:
         threading.Thread(target=webbrowser.open, args=(url,), daemon=True).start()
     signal.signal(signal.SIGTERM, _interrupt)   # `kill` shuts down as cleanly as Ctrl-C

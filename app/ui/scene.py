@@ -26,10 +26,8 @@ from app.device_parts import (
     BASE_THICKNESS_M,
     HANDLE_LENGTH_M,
     LASER_HEIGHT_M,
-    PLATE_MARGIN_M,
     PLATFORM_THICKNESS_M,
     DeviceParts,
-    plate_outline,
 )
 from app.kinematics import StewartGeometry, rotation
 from app.ui.assets import mesh_bytes, mesh_device_name
@@ -44,8 +42,8 @@ FORCE_BEAD_M = 0.02                # force bead: this far down the housing from 
 DEVICE_HEIGHT_M = 0.40             # base to above the handle, for framing
 VIEWER_FOV_RAD = 1.3089969389957472  # viser's default vertical field of view (75 deg)
 VIEWER_ASPECT = 1.6                # 1280 x 800, a common laptop browser window
-OVERVIEW_DIR = (0.25, 1.0, -0.75)  # from the front left, above
-PANEL_OFFSET = 0.25                # keep the framed scene clear of the panel on the right
+OVERVIEW_DIR = (-0.5, 1.0, -1.0)   # from the front right, above: the device at the back
+PANEL_FRACTION = 0.32              # of a 1280 px wide view, the panel covers the right 410 px
 DRIVER_BACK_UP_AHEAD_M = (1.2, 1.0, 1.5)   # driver camera behind, above, look ahead [world m]
 
 LEG_COLD = np.array([70, 130, 220], float)
@@ -64,45 +62,62 @@ def world_origin(spec: WorldSpec) -> np.ndarray:
     return np.array([WORLD_GAP_M, -0.5 * spec.size[1] * WORLD_SCALE, 0.0])
 
 
-def scene_bounds(spec: WorldSpec, desc=None) -> tuple[np.ndarray, np.ndarray]:
-    """Scene box (lo, hi) [m] around the device and the world together."""
-    reach = 0.15 if desc is None else float(np.max(np.abs(
-        plate_outline(desc.base_joints, PLATE_MARGIN_M))))
+def scene_points(spec: WorldSpec, desc=None) -> np.ndarray:
+    """(n, 3) scene points [m] that outline what is drawn: the device (base, platform at home,
+    handle tip) and the world's floor and walls; the cameras frame them. desc: the
+    `DeviceDescription` (None: a 0.3 m box, `DEVICE_HEIGHT_M` high)."""
+    if desc is None:
+        device = np.array([[x, y, z] for x in (-0.15, 0.15) for y in (-0.15, 0.15)
+                           for z in (0.0, DEVICE_HEIGHT_M)])
+    else:
+        geometry = StewartGeometry.from_description(desc)
+        top = geometry.home[2] + desc.sensor.height + HANDLE_LENGTH_M
+        plat = np.column_stack([geometry.platform_joints[:, :2] + geometry.home[:2],
+                                np.full(6, geometry.home[2])])
+        device = np.vstack([geometry.base_joints, plat, [[*geometry.home[:2], top]]])
     o = world_origin(spec)
-    hi_world = o + np.array([*spec.size, OBSTACLE_HEIGHT_M]) * WORLD_SCALE
-    lo = np.minimum([-reach, -reach, 0.0], o)
-    hi = np.maximum([reach, reach, DEVICE_HEIGHT_M], hi_world)
-    return lo, hi
+    w, h = np.array(spec.size) * WORLD_SCALE
+    world = np.array([o + (x, y, z) for x in (0.0, w) for y in (0.0, h)
+                      for z in (0.0, OBSTACLE_HEIGHT_M * WORLD_SCALE)])
+    return np.vstack([device, world])
 
 
-def fit_camera(lo, hi, view_dir, fov: float = VIEWER_FOV_RAD, aspect: float = VIEWER_ASPECT,
-               fill: float = 0.95, offset_x: float = 0.0) -> tuple[tuple, tuple]:
-    """(position, look-at) looking along `view_dir` so the box (lo, hi) fills `fill` of the
-    view's height or width; `offset_x` shifts it across the view [fraction of the
-    half-width, + = left] (to keep it clear of the control panel on the right)."""
+def fit_camera(points: np.ndarray, view_dir, fov: float = VIEWER_FOV_RAD,
+               aspect: float = VIEWER_ASPECT, fill: float = 0.94,
+               panel: float = PANEL_FRACTION) -> tuple[tuple, tuple]:
+    """(position, look-at) looking along `view_dir` so that `points` fill `fill` of the part
+    of the view left of the control panel (`panel`: its share of the view's width).
+    A few fixed-point steps on the perspective projection: scale the distance by the
+    size error, shift the look-at by the centre error."""
     f = np.asarray(view_dir, float) / np.linalg.norm(view_dir)
     r = np.cross(f, (0.0, 0.0, 1.0))
     r /= np.linalg.norm(r)
     u = np.cross(r, f)
-    ty = math.tan(fov / 2) * fill
+    ty = math.tan(fov / 2)
     tx = ty * aspect
-    centre = (np.asarray(lo) + np.asarray(hi)) / 2
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                        for z in (lo[2], hi[2])]) - centre
-    d = max(max(abs(c @ r) / tx - c @ f, abs(c @ u) / ty - c @ f) for c in corners)
-    look = centre + offset_x * tx * d * r    # the box appears left of the view's centre
+    pts = np.asarray(points, float)
+    look = (pts.min(axis=0) + pts.max(axis=0)) / 2
+    d = float(np.max(np.linalg.norm(pts - look, axis=1))) / ty
+    want_cx, want_hx, want_hy = -panel, (1.0 - panel) * fill, fill   # view coordinates
+    for _ in range(60):
+        rel = pts - (look - d * f)
+        depth = rel @ f
+        nx, ny = (rel @ r) / (depth * tx), (rel @ u) / (depth * ty)
+        scale = max((nx.max() - nx.min()) / (2 * want_hx), (ny.max() - ny.min()) / (2 * want_hy))
+        cx, cy = (nx.max() + nx.min()) / 2, (ny.max() + ny.min()) / 2
+        look = look + (cx - want_cx) * tx * d * r + cy * ty * d * u
+        d *= math.sqrt(scale)     # damped: near points grow faster than far ones
     return tuple(look - d * f), tuple(look)
 
 
 def camera_presets(spec: WorldSpec, desc=None) -> dict[str, tuple[tuple, tuple]]:
-    """name -> (camera position, look-at) in the scene frame [m]."""
-    lo, hi = scene_bounds(spec, desc)
-    w_lo = world_origin(spec)
-    w_hi = w_lo + WORLD_SCALE * np.array([*spec.size, OBSTACLE_HEIGHT_M])
+    """name -> (camera position, look-at) in the scene frame [m]; "Driver" follows the robot
+    (`driver_camera`), so it is not among these fixed views."""
+    pts = scene_points(spec, desc)
     return {
-        "Overview": fit_camera(lo, hi, OVERVIEW_DIR, offset_x=PANEL_OFFSET),
+        "Overview": fit_camera(pts, OVERVIEW_DIR),
         "Device": ((0.45, -0.45, 0.5), (0.0, 0.0, 0.22)),
-        "World": fit_camera(w_lo, w_hi, (0.0, 0.05, -1.0), offset_x=PANEL_OFFSET),
+        "World": fit_camera(pts[-8:], (0.0, 0.3, -1.0)),
     }
 
 
