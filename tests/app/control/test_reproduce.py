@@ -55,8 +55,11 @@ def test_reproduce_rejects_a_short_duration(tmp_path, capsys):
 def tables(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce")
     settings = reproduce.TableSettings(duration=SHORT, sensitivity=False, plots=False)
-    for table in ("table2", "table4"):
-        reproduce.reproduce_table(table, out, settings, log=lambda line: None)
+    reproduce.reproduce_table("table2", out, settings, log=lambda line: None)
+    with pytest.MonkeyPatch.context() as mp:  # the baselines ran in table2 already
+        spec = reproduce.TABLES["table4"]
+        mp.setitem(reproduce.TABLES, "table4", replace(spec, controllers=spec.controllers[:3]))
+        reproduce.reproduce_table("table4", out, settings, log=lambda line: None)
     return out, {t: json.loads((out / f"{t}.json").read_text()) for t in ("table2", "table4")}
 
 
@@ -67,14 +70,16 @@ def test_tables_report_every_controller_with_metrics_on_the_bare_plant(tables):
                                             "Proposed FTC"))):
         doc = docs[table]
         assert doc["plant"] == "bare" and doc["settings"]["nominal"] == "platform"
-        assert list(doc["controllers"]) == [*thesis_names, "Computed torque", "Super-twisting"]
+        baselines = ["Computed torque", "Super-twisting"] if table == "table2" else []
+        assert list(doc["controllers"]) == [*thesis_names, *baselines]
         for name, rec in doc["controllers"].items():
             assert set(rec["mae"]) == set(AXES)
             assert set(METRIC_KEYS) | {"outcome"} <= set(rec), name
             assert rec["chattering_n_per_s"] > 0 and rec["max_tau_n"] >= rec["rms_tau_n"] > 0
         observers = [n for n in thesis_names if n != "NFTSMC"]
         assert all(doc["controllers"][n]["eso_peak"] > 0 for n in observers)
-        assert doc["controllers"]["Computed torque"]["eso_peak"] == 0.0
+        if baselines:
+            assert doc["controllers"]["Computed torque"]["eso_peak"] == 0.0
         assert doc["controllers"]["Proposed FTC"]["outcome"] == "ok"
         text = (out / f"{table}.md").read_text()
         proposed = THESIS_MAE["simulation"]["Proposed FTC"]
@@ -82,7 +87,7 @@ def test_tables_report_every_controller_with_metrics_on_the_bare_plant(tables):
         assert "| Proposed FTC | ours / thesis |" in text and "## Metrics" in text
         series = pq.read_table(out / f"{table}_timeseries.parquet",
                                columns=["controller", "t_s", "tau_command_1_n", "x3_hat_roll"])
-        assert series.num_rows == 5 * 7000
+        assert series.num_rows == len(doc["controllers"]) * 7000
         assert set(series.column("controller").to_pylist()) == set(doc["controllers"])
 
 
