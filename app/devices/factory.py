@@ -130,6 +130,15 @@ def device_from_args(args: argparse.Namespace, desc: DeviceDescription,
                        **bus_settings(args))
 
 
+def device_options(args: argparse.Namespace) -> tuple[tuple[str, object], ...]:
+    """Every `open_device` keyword the `add_device_options` options give (for a device
+    opened in another process, e.g. the UI's engine); empty for the simulated device."""
+    if args.device == "sim":
+        return ()
+    return (("actuators_port", args.actuators), ("ft_port", args.ft), ("baud", args.baud),
+            ("calibration", args.calibration), *bus_settings(args).items())
+
+
 def bus_settings(args: argparse.Namespace) -> dict:
     """`open_device` keywords of the `add_bus_options` options."""
     return dict(echo=args.echo, write_gap_ms=args.write_gap_ms, read_gap_ms=args.read_gap_ms,

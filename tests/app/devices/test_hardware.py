@@ -8,7 +8,12 @@ import pytest
 from scipy.linalg import expm
 
 from app.devices.emulated import EmulatedHardwareDevice
-from app.devices.factory import add_device_options, calibration_warning, open_device
+from app.devices.factory import (
+    add_device_options,
+    calibration_warning,
+    device_options,
+    open_device,
+)
 from app.devices.hardware import HardwareConfig, HardwareDevice, nominal_calibration
 from app.devices.virtual_legs import VirtualLegConfig, VirtualLegs
 from app.errors import DeviceError, InputError
@@ -84,6 +89,14 @@ def test_factory_kinds_and_bad_input(desc, tmp_path):
     args = parser.parse_args(["--device", "emulated", "--baud", "115200"])
     assert (args.device, args.baud, args.actuators, args.calibration) == \
         ("emulated", 115200, None, None)
+    args = parser.parse_args(["--device", "real", "--actuators", "A", "--ft", "F", "--echo",
+                              "on", "--read-gap-ms", "2"])
+    options = dict(device_options(args))
+    assert options["echo"] == "on" and options["read_gap_ms"] == 2.0
+    assert options["write_gap_ms"] is None and options["actuators_port"] == "A"
+    assert device_options(parser.parse_args([])) == ()
+    with pytest.raises(InputError, match="write_gap_ms 2000"):
+        open_device("real", desc, actuators_port="A", ft_port="F", write_gap_ms=2000)
 
 
 # -- force -> goal position ---------------------------------------------------------------
