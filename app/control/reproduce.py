@@ -142,6 +142,7 @@ class TableSettings:
     start: str = "rest"              # "rest" (home) or "on-trajectory" (at X_d(0), at rest)
     plant: str = "bare"              # "bare" (the thesis's platform) or "haptic"
     nominal: str | None = None       # None: DEFAULT_NOMINAL of the plant
+    nominal_file: str | None = None  # model file of nominal = "estimated" (`identify`)
     faults: str = "simulation"
     disturbance: bool | None = None  # None: the table's own (on for 2, 4; off for 6, 8)
     leg_noise_counts: float = 0.0    # encoder noise std [counts]
@@ -153,11 +154,11 @@ class TableSettings:
         return self.nominal or DEFAULT_NOMINAL[self.plant]
 
 
-def nominal_model(desc, kind: str):
+def nominal_model(desc, kind: str, model_file: str | None = None):
     """The controllers' nominal model (see `app.dynamics.nominal_model`)."""
     from app.dynamics import nominal_model as model
 
-    return model(desc, kind)
+    return model(desc, kind, model_file=model_file)
 
 
 def plant_description(plant: str, desc=None):
@@ -185,8 +186,9 @@ def run_table_controller(name: str, settings: TableSettings, desc=None, gains: s
     geometry = StewartGeometry.from_description(desc)
     if device is None:
         device = SimulatedDevice(desc, ft_noise=False, leg_noise_counts=settings.leg_noise_counts)
-    controller = make_controller(name, PRESETS[gains], nominal_model(desc, settings.nominal_model),
-                                 device.period, leg_force_limit=desc.actuator.max_force)
+    model = nominal_model(desc, settings.nominal_model, settings.nominal_file)
+    controller = make_controller(name, PRESETS[gains], model, device.period,
+                                 leg_force_limit=desc.actuator.max_force)
     start = eq38(0.0)[0] if settings.start == "on-trajectory" else None
     fd = disturbance if settings.disturbance is None else settings.disturbance
     return run_tracking(device, controller, geometry, settings.duration,

@@ -29,11 +29,15 @@ def register(sub) -> None:
                    help="simulated plant: the thesis's bare platform (bare, default of the "
                    "tables 2-8) or ours with the F/T sensor and handle (haptic, default of "
                    "table9)")
-    p.add_argument("--nominal", choices=("rigid-top", "platform", "identified"), default=None,
+    p.add_argument("--nominal", choices=("rigid-top", "platform", "identified", "estimated"),
+                   default=None,
                    help="nominal model: the thesis's platform alone (platform, default on the "
                    "bare plant), the platform with sensor and handle (rigid-top, default of "
                    "tables on the haptic plant), or the whole mechanism linearized at home "
-                   "(identified, default of table9)")
+                   "(identified, default of table9), or the model `identify` fitted "
+                   "(estimated, with --nominal-file)")
+    p.add_argument("--nominal-file", metavar="MODEL.toml", default=None,
+                   help="the model file of --nominal estimated (from `haptic-teleop identify`)")
     p.add_argument("--skip-sensitivity", action="store_true",
                    help="table2/4: do not rerun Proposed FTC to explain axes above the thesis")
     p.add_argument("--duration", type=float, default=None, metavar="S",
@@ -44,6 +48,12 @@ def register(sub) -> None:
 def _run(args) -> int:
     from app.control import reproduce
 
+    if (args.nominal == "estimated") != (args.nominal_file is not None):
+        raise InputError("--nominal-file goes with --nominal estimated, and only with it")
+    if args.nominal_file is not None:
+        from app.research.model_file import load_model
+
+        load_model(args.nominal_file)  # a bad model file fails here, before anything runs
     out = check_output_dir(args.out)
     if args.name == "fig5":
         _make_dir(out)
@@ -57,6 +67,7 @@ def _run(args) -> int:
               f"{', '.join(table9.GAIN_SETS)} gains; {duration:g} s each", flush=True)
         settings = table9.Table9Settings(duration=duration,
                                          nominal=args.nominal or table9.Table9Settings.nominal,
+                                         nominal_file=args.nominal_file,
                                          plant=args.plant or table9.Table9Settings.plant)
         _make_dir(out)
         with _interruptible(out, args.name, reproduce.progress_printer(sys.stderr)) as progress:
@@ -65,7 +76,7 @@ def _run(args) -> int:
     duration = _duration(args, reproduce.TableSettings.duration, reproduce.FAULT_START)
     settings = reproduce.TableSettings(duration=duration, start=args.start,
                                        plant=args.plant or reproduce.TableSettings.plant,
-                                       nominal=args.nominal,
+                                       nominal=args.nominal, nominal_file=args.nominal_file,
                                        sensitivity=not args.skip_sensitivity)
     spec = reproduce.TABLES[args.name]
     print(f"{args.name}: {', '.join(spec.controllers)} on the {settings.plant} plant with the "

@@ -28,7 +28,8 @@ def open_scenario_device(scenario: Scenario, desc: DeviceDescription) -> HapticD
         from app.devices.simulated import SimulatedDevice
 
         return SimulatedDevice(desc, seed=_seed(scenario), leg_noise_counts=d.leg_noise_counts)
-    return open_device(d.backend, desc, seed=_seed(scenario), actuators_port=d.actuators,
+    return open_device(d.backend, desc, seed=_seed(scenario), period=d.period,
+                       actuators_port=d.actuators,
                        ft_port=d.ft, baud=d.baud or DEFAULT_BAUD, calibration=d.calibration)
 
 
@@ -61,7 +62,8 @@ def build_engine(scenario: Scenario, device: HapticDevice | None = None) -> Sess
     if scenario.fault_start is not None:
         faults = faults_from(faults, scenario.fault_start)
     haptic = HapticConfig(controller=scenario.controller, gains=scenario.gains, faults=faults,
-                          disturbance=scenario.disturbance, nominal=scenario.nominal)
+                          disturbance=scenario.disturbance, nominal=scenario.nominal,
+                          nominal_file=scenario.nominal_file)
     feedback = FeedbackConfig(enabled=scenario.feedback_enabled,
                               max_force_n=scenario.feedback_max_force,
                               influence_distance_m=scenario.influence_distance)

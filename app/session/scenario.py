@@ -35,6 +35,7 @@ from app.control.faults import NO_FAULTS, FaultSet, load_faults
 from app.control.faults import PRESETS as FAULT_PRESETS
 from app.control.gains import PRESETS as GAIN_PRESETS
 from app.control.gains import Gains, parse_controller_table
+from app.device import PERIOD_RANGE_S
 from app.device_file import PAYLOADS
 from app.dynamics import NOMINAL_MODELS
 from app.errors import InputError
@@ -70,6 +71,7 @@ class DeviceChoice:
     baud: int | None = None
     calibration: str | None = None
     payload: str | None = None       # "haptic" | "bare"; None: the device file's
+    period: float | None = None      # control period [s] (sim only); None: 1 ms
 
 
 @dataclass(frozen=True)
@@ -89,6 +91,7 @@ class Scenario:
     gains_preset: str = "simulation"
     gains: Gains = field(default_factory=lambda: GAIN_PRESETS["simulation"])
     nominal: str = "identified"
+    nominal_file: str | None = None   # model file of nominal = "estimated" (`identify`)
     faults: FaultSet = NO_FAULTS
     fault_start: float | None = None
     disturbance: bool = False
@@ -152,15 +155,25 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
         actuators=t.string("actuators", None), ft=t.string("ft", None),
         baud=t.integer("baud", None, min=1200, max=4_000_000),
         calibration=_path(t, "calibration", base),
-        payload=t.string("payload", None, choices=PAYLOADS))
+        payload=t.string("payload", None, choices=PAYLOADS),
+        period=t.number("period", None, min=PERIOD_RANGE_S[0], max=PERIOD_RANGE_S[1],
+                        unit="s"))
+    if out["device"].period is not None and out["device"].backend != "sim":
+        raise t.error("period", "only the simulated device takes a period; the hardware's "
+                                "rate follows its bus timing profile")
     t.finish()
 
     if "controller" in doc:
         t = doc.table("controller")
         out["gains_preset"] = t.data.get("preset", "simulation")
-        if "nominal" in t:
-            out["nominal"] = t.string("nominal", choices=NOMINAL_MODELS)
-            t = Table({k: v for k, v in t.data.items() if k != "nominal"}, t.source, t.prefix)
+        if "nominal" in t or "nominal_file" in t:
+            out["nominal"] = t.string("nominal", "identified", choices=NOMINAL_MODELS)
+            out["nominal_file"] = _path(t, "nominal_file", base)
+            if (out["nominal"] == "estimated") != (out["nominal_file"] is not None):
+                raise t.error("nominal_file", 'goes with nominal = "estimated" (the model file '
+                                              "of `haptic-teleop identify`), and only with it")
+            t = Table({k: v for k, v in t.data.items() if k not in ("nominal", "nominal_file")},
+                      t.source, t.prefix)
         choice = parse_controller_table(t, tuple(DISPLAY_NAMES))
         out["controller"], out["gains"] = choice.name, choice.gains
 

@@ -81,3 +81,26 @@ def test_identify_bad_duration_exits_2(tmp_path, capsys):
     assert main(["identify", "--out", str(tmp_path / "m.toml"), "--duration", "1"]) == 2
     assert "--duration must be > 3 s" in capsys.readouterr().err
     assert not (tmp_path / "m.toml").exists()
+
+
+def test_scenario_and_reproduce_take_the_estimated_model(models, tmp_path, capsys):
+    from app.config import load_toml
+    from app.device_file import DeviceDescription
+    from app.haptics.stack import HapticConfig, build_controller
+    from app.session.scenario import parse_scenario
+
+    f = tmp_path / "s.toml"
+    f.write_text(f'[controller]\nname = "proposed"\nnominal = "estimated"\n'
+                 f'nominal_file = "{models["base"]}"\n')
+    sc = parse_scenario(load_toml(f), base=tmp_path)
+    assert sc.nominal == "estimated" and sc.nominal_file == str(models["base"])
+    config = HapticConfig(nominal=sc.nominal, nominal_file=sc.nominal_file)
+    controller = build_controller(DeviceDescription.default(), config, 1e-3)
+    M = controller.dynamics.terms([0, 0, 0.26, 0, 0, 0], [0] * 6)[0]
+    assert abs(M[0, 0] - load_model(models["base"]).mass) < 0.1
+    f.write_text('[controller]\nname = "proposed"\nnominal = "estimated"\n')
+    with pytest.raises(InputError, match="nominal_file"):
+        parse_scenario(load_toml(f), base=tmp_path)
+    assert main(["reproduce", "table2", "--out", str(tmp_path / "r"), "--nominal",
+                 "estimated"]) == 2
+    assert "--nominal-file goes with --nominal estimated" in capsys.readouterr().err
