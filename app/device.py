@@ -17,6 +17,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from app.errors import InputError
+
+DEFAULT_PERIOD_S = 0.001              # the thesis's 1 kHz haptic loop
+PERIOD_RANGE_S = (0.0001, 0.005)      # 10 kHz .. 200 Hz: the observers need dt <= mu
+
+
+def check_period(period: float, where: str = "device period") -> float:
+    """`period` [s] if it is in PERIOD_RANGE_S, else an InputError naming `where`."""
+    lo, hi = PERIOD_RANGE_S
+    if not lo <= period <= hi:
+        raise InputError(f"{where} {period!r} s: must be in {lo:g}..{hi:g} s "
+                         f"(1 ms is the thesis's 1 kHz; 0.0002 s gives 5 kHz)")
+    return float(period)
+
 
 @dataclass(frozen=True)
 class WrenchReading:

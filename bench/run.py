@@ -2,6 +2,8 @@
 
     python bench/run.py [--json] [NAME ...]
 
+With --json, stdout holds one JSON object {NAME: value} and nothing else.
+
 Each `bench/bench_*.py` module exposes `BENCHMARKS`, a dict of
 name -> zero-argument function returning the figure (a float, in the unit the
 name ends with: `_us`, `_ms`, `_s`, `_hz`, `_rtf`).
@@ -10,8 +12,10 @@ name ends with: `_us`, `_ms`, `_s`, `_hz`, `_rtf`).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib.util
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -41,13 +45,33 @@ def main(argv: list[str] | None = None) -> int:
               f"known: {', '.join(benchmarks)}", file=sys.stderr)
         return 2
     results = {}
-    for name in args.names or list(benchmarks):
-        results[name] = float(benchmarks[name]())
-        if not args.json:
-            print(f"{name:28s} {results[name]:12.3f}", flush=True)
+    with _stdout_to_stderr(args.json):
+        for name in args.names or list(benchmarks):
+            results[name] = float(benchmarks[name]())
+            if not args.json:
+                print(f"{name:28s} {results[name]:12.3f}", flush=True)
     if args.json:
-        print(json.dumps(results))
+        print(json.dumps(results), flush=True)
     return 0
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr(enabled: bool):
+    """With --json, anything a benchmark prints (a server's banner, a child process's
+    output) goes to stderr, at the file-descriptor level: stdout carries the JSON only."""
+    if not enabled:
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 if __name__ == "__main__":

@@ -13,14 +13,28 @@ __all__ = ["JIT_DISABLED", "announce_compilation", "kernel"]
 JIT_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
 
 
-_announced = False
+_checked = False
 
 
-def announce_compilation(stream=None) -> None:
-    """Print the one-line first-run notice once per process (to stderr by default)."""
-    global _announced
-    if _announced or JIT_DISABLED:
-        return
-    _announced = True
+def compiled_on_disk() -> bool:
+    """Whether the tick's kernel is in numba's on-disk cache for the current source."""
+    from app.core import tick
+
+    try:  # numba's cache index: empty when missing or made from other source
+        return bool(tick.period._cache._cache_file._load_index())  # noqa: SLF001
+    except (AttributeError, OSError):  # another numba layout: assume it must compile
+        return False
+
+
+def announce_compilation(stream=None) -> bool:
+    """Print "compiling the control core (first run only)" once per process, to stderr by
+    default, when the kernels are not cached yet; True when it printed."""
+    global _checked
+    if _checked or JIT_DISABLED:
+        return False
+    _checked = True
+    if compiled_on_disk():
+        return False
     print("compiling the control core (first run only)...", file=stream or sys.stderr,
           flush=True)
+    return True

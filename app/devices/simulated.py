@@ -1,10 +1,11 @@
-"""The MuJoCo-simulated device as a `HapticDevice` backend."""
+"""The MuJoCo-simulated device as a `HapticDevice` backend (1 ms by default; any period
+in `app.device.PERIOD_RANGE_S`, 0.2 ms for 5 kHz texture rendering)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from app.device import HapticDevice, WrenchReading
+from app.device import DEFAULT_PERIOD_S, HapticDevice, WrenchReading, check_period
 from app.device_file import DeviceDescription
 from sim.mujoco_device import MujocoDevice
 
@@ -13,14 +14,15 @@ class SimulatedDevice(HapticDevice):
     """`HapticDevice` on `sim.mujoco_device.MujocoDevice` (1 ms physics step).
 
     seed: seeds the sensor noise; leg_noise_counts: encoder noise std [counts];
-    ft_noise: F/T noise on or off.
+    ft_noise: F/T noise on or off; period: control period = physics step [s].
     """
 
     def __init__(self, desc: DeviceDescription | None = None, seed: int = 0,
-                 leg_noise_counts: float = 0.0, ft_noise: bool = True) -> None:
+                 leg_noise_counts: float = 0.0, ft_noise: bool = True,
+                 period: float = DEFAULT_PERIOD_S) -> None:
         self.desc = desc or DeviceDescription.default()
         self.plant = MujocoDevice(self.desc, seed=seed, leg_noise_counts=leg_noise_counts,
-                                  ft_noise=ft_noise)
+                                  ft_noise=ft_noise, timestep=check_period(period))
         self.period = self.plant.period
 
     @property

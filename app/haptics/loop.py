@@ -34,6 +34,7 @@ from app.control.controllers import (
 from app.control.faults import NO_FAULTS, Disturbance, FaultSet, FaultState
 from app.core import sliding_mode as sm
 from app.core import tick as core
+from app.core.jit import announce_compilation
 from app.core.safety import OFF as OFF_CODE
 from app.device import HapticDevice
 from app.errors import HapticTeleopError
@@ -125,6 +126,7 @@ class HapticLoop:
                  operator=None, safety: SafetySupervisor | None = None,
                  settle_time: float = 0.3, tare_time: float = 0.1,
                  trajectory: Trajectory | None = None) -> None:
+        announce_compilation()
         self.device, self.geometry, self.controller = device, geometry, controller
         self.admittance, self.handle_wrench = admittance, handle_wrench
         self.faults = faults

@@ -17,6 +17,9 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=None, help="override [run] seed")
     p.add_argument("--duration", type=float, default=None, metavar="S",
                    help="override [run] duration [s]")
+    p.add_argument("--period", type=float, default=None, metavar="S",
+                   help="override [device] period: the control period [s] of the simulated "
+                        "device (default 0.001; 0.0002 for 5 kHz)")
     p.add_argument("--no-viser", action="store_true", help="skip the .viser recording")
     p.add_argument("--mcap", action="store_true",
                    help="also write session.mcap (Foxglove schemas; see the README)")
@@ -54,6 +57,10 @@ def _run(args) -> int:
             raise InputError(f"--duration: must be in [{MIN_DURATION_S:g}, {MAX_DURATION_S:g}] "
                              f"s, got {args.duration:g}")
         changes["duration"] = args.duration
+    if args.period is not None:
+        from app.device import check_period
+
+        changes["device"] = with_overrides_device(scenario, check_period(args.period, "--period"))
     if args.no_viser:
         changes["record_viser"] = False
     if args.mcap:
@@ -92,3 +99,15 @@ def _playback(args) -> int:
     from app.session.playback import serve
 
     return serve(Path(args.dir), args.port)
+
+
+def with_overrides_device(scenario, period: float):
+    """The scenario's device choice with the control period [s] given on the command line."""
+    import dataclasses
+
+    from app.errors import InputError
+
+    if scenario.device.backend != "sim":
+        raise InputError(f"--period: only the simulated device takes a period, the scenario "
+                         f"uses {scenario.device.backend!r}")
+    return dataclasses.replace(scenario.device, period=period)

@@ -59,7 +59,7 @@ def shifted(name: str):
     return FaultSet(tuple(dataclasses.replace(leg, start=ONSET) for leg in f.legs), f.name)
 
 
-def tracking(controller: str, preset: str) -> dict:
+def tracking(controller: str, preset: str, duration: float = DURATION) -> dict:
     from app.control.controllers import make_controller
     from app.control.faults import Disturbance
     from app.control.gains import PRESETS as GAINS
@@ -72,7 +72,7 @@ def tracking(controller: str, preset: str) -> dict:
     device = SimulatedDevice(desc, ft_noise=False)
     ctrl = make_controller(controller, GAINS["simulation"], nominal_model(desc, "rigid-top"),
                            device.period, leg_force_limit=desc.actuator.max_force)
-    r = run_tracking(device, ctrl, StewartGeometry.from_description(desc), DURATION,
+    r = run_tracking(device, ctrl, StewartGeometry.from_description(desc), duration,
                      faults=shifted(preset), disturbance=Disturbance())
     return {"pose": r.x_measured, "tau": r.tau_command, "tau_applied": r.tau_applied,
             "x2": r.x2_hat, "x3": r.x3_hat, "s": r.s}
