@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from app.device import HapticDevice
+from app.device import DEFAULT_PERIOD_S, HapticDevice
 from app.device_file import DeviceDescription
 from app.errors import InputError
 from drivers.mightyzap import ECHO_MODES
@@ -28,7 +28,8 @@ DEFAULT_BAUD = 57600
 
 
 def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,
-                actuators_port: str | None = None, ft_port: str | None = None,
+                period: float | None = None, actuators_port: str | None = None,
+                ft_port: str | None = None,
                 baud: int = DEFAULT_BAUD, calibration: str | Path | None = None,
                 echo: str = "auto", write_gap_ms: float | None = None,
                 read_gap_ms: float | None = None, turnaround_ms: float | None = None
@@ -40,7 +41,10 @@ def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,
     if kind == "sim":
         from app.devices.simulated import SimulatedDevice
 
-        return SimulatedDevice(desc, seed=seed)
+        return SimulatedDevice(desc, seed=seed, period=period or DEFAULT_PERIOD_S)
+    if period is not None:
+        raise InputError(f"period {period:g} s: only the simulated device takes a period; "
+                         "the hardware's rate follows its bus timing profile")
     if kind not in DEVICE_KINDS:
         raise InputError(f"device {kind!r}: expected one of {', '.join(DEVICE_KINDS)}")
     from app.devices.hardware import HardwareDevice
@@ -107,6 +111,9 @@ def add_device_options(parser: argparse.ArgumentParser) -> None:
                    help=f"actuator bus baud rate (default {DEFAULT_BAUD})")
     g.add_argument("--calibration", metavar="FILE",
                    help="actuator calibration TOML from `hw calibrate` (default: nominal map)")
+    g.add_argument("--period", type=float, metavar="S",
+                   help="control period of the simulated device [s] (default 0.001; 0.0002 "
+                        "for 5 kHz)")
     add_bus_options(g)
 
 

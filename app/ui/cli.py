@@ -103,6 +103,13 @@ def run(args: argparse.Namespace) -> int:
         print(f"haptic-teleop: warning: {warning}")
     options = (("actuators_port", args.actuators), ("ft_port", args.ft), ("baud", args.baud),
                ("calibration", args.calibration)) if args.device != "sim" else ()
+    if args.period is not None:
+        from app.device import check_period
+
+        if args.device != "sim":
+            raise InputError("--period: only the simulated device takes a period; the "
+                             "hardware's rate follows its bus timing profile")
+        options += (("period", check_period(args.period, "--period")),)
     spec = EngineSpec(world=args.world, device=args.device, device_options=options,
                       scenario=args.scenario)
     engine = EngineProcess(spec)
