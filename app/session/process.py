@@ -12,7 +12,10 @@ read. The simulated device is paced to absolute deadlines (sleep, then a short
 spin); hardware devices pace themselves in `step()`. The ticking thread runs
 at a real-time priority where the OS allows it (`app.session.priority`).
 
-The engine process may die (a crash in a tick, `kill -9`, the OOM killer):
+An engine whose UI process died without a word (`kill -9`) notices within a
+snapshot period, e-stops and exits: never a real-time loop driving a device
+that nobody watches. The engine process may die too (a crash in a tick,
+`kill -9`, the OOM killer):
 `EngineProcess.death` then says how, from the last word the process wrote
 (an exception) or from its exit code, and `restart()` starts a fresh one.
 """
@@ -21,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import multiprocessing as mp
+import os
 import pickle
 import queue
 import signal
@@ -250,6 +254,7 @@ def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
     every = max(1, int(round(1.0 / (spec.publish_hz * period))))
     timer = LoopTimer()
     scheduling = raise_priority()   # after the build: compiling never runs real-time
+    parent = os.getppid()
     publish(channel, engine, timer, scheduling)
     ready.set()
     deadline = time.perf_counter()
@@ -270,6 +275,8 @@ def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
             timer.record(t0, time.perf_counter())
             if timer.n % every == 0:
                 publish(channel, engine, timer, scheduling)
+                if os.getppid() != parent:
+                    break   # the UI died without a word (kill -9): safe state, then exit
             if not paced:
                 continue
             deadline += period

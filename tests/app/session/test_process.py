@@ -155,3 +155,35 @@ def test_a_good_scenario_passes_the_ui_check(tmp_path):
     np.savez(npz, hand_wrench=np.zeros((10, 6)), period=np.array(1e-3))
     assert check_scenario(_scenario(tmp_path, npz)).operator.type == "replay"
     assert check_scenario("thesis-teleop").operator.type == "pilot"
+
+
+ORPHAN = """
+import time
+from app.session.process import EngineProcess, EngineSpec
+engine = EngineProcess(EngineSpec())
+print(engine.process.pid, flush=True)
+time.sleep(120)
+"""
+
+
+def _gone(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")   # exited (unreaped)
+    except FileNotFoundError:
+        return True
+
+
+def test_an_engine_whose_ui_is_killed_stops_by_itself():
+    """kill -9 of the UI process: its engine must not tick on (real-time) for nobody."""
+    ui = subprocess.Popen([sys.executable, "-c", ORPHAN], stdout=subprocess.PIPE, text=True)
+    try:
+        pid = int(ui.stdout.readline())
+        assert not _gone(pid)
+        ui.kill()
+        ui.wait()
+        assert _wait(lambda: _gone(pid), 10.0)
+    finally:
+        if ui.poll() is None:
+            ui.kill()
+            ui.wait()

@@ -291,7 +291,7 @@ class _Lines:
         self.queue, self.seen = queue.Queue(), []
         threading.Thread(target=lambda: [self.queue.put(x) for x in stream], daemon=True).start()
 
-    def expect(self, text: str, timeout: float = 60.0) -> str:
+    def expect(self, text: str, timeout: float = 120.0) -> str:   # 2 shared cores
         import queue
 
         end = time.monotonic() + timeout
@@ -334,9 +334,13 @@ def test_ui_command_survives_an_engine_death_and_never_exits_0():
         ui.send_signal(signal.SIGTERM)
         code = ui.wait(30)
     finally:
-        if ui.poll() is None:
-            ui.kill()
-            ui.wait()
+        if ui.poll() is None:   # a failed check: let it shut its engine down first
+            ui.terminate()
+            try:
+                ui.wait(30)
+            except subprocess.TimeoutExpired:
+                ui.kill()
+                ui.wait()
     rest = err.rest(1.0)
     assert code == 1
     assert "the engine process died 1 time(s)" in rest and "Traceback" not in rest
