@@ -9,6 +9,7 @@ summary and index), also after an interrupted run.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import foxglove
@@ -65,3 +66,21 @@ class McapRecorder:
     def close(self) -> Path:
         self.writer.close()
         return self.path
+
+
+class McapBuffer:
+    """The UI recorder's MCAP: `log(snap)` per UI frame into memory; `close()` -> the bytes.
+    handle_height: sensing site above the platform frame [m]."""
+
+    def __init__(self, handle_height: float) -> None:
+        self._buffer = io.BytesIO()
+        self.context = foxglove.Context()
+        self.writer = foxglove.open_mcap(self._buffer, context=self.context)
+        self.topics = FoxgloveTopics(self.context, handle_height)
+
+    def log(self, snap) -> None:
+        self.topics.log(snap)
+
+    def close(self) -> bytes:
+        self.writer.close()
+        return self._buffer.getvalue()

@@ -63,7 +63,7 @@ class UiApp:
         self.scene = SceneView(server, self.desc, world)
         self.views = CameraViews(server, self.scene)
         self._world_shown = snap.world_name
-        self.recorder = Recorder(server)
+        self.recorder = Recorder(server, self.desc.sensor.height)
         tabs = server.gui.add_tab_group()
         with tabs.add_tab("Control", viser.Icon.SETTINGS):
             self.panel = Panel(server, self)

@@ -180,6 +180,10 @@ class Panel:
             self.record = gui.add_button("Start recording", icon=viser.Icon.PLAYER_RECORD)
             self.get_viser = gui.add_button("Download .viser", disabled=True)
             self.get_csv = gui.add_button("Download CSV", disabled=True)
+            self.get_mcap = gui.add_button("Download MCAP", disabled=True)
+        self.get_mcap.on_click(lambda e: e.client and app.recorder.mcap_bytes and
+                               e.client.send_file_download("session.mcap",
+                                                           app.recorder.mcap_bytes))
         self.record.on_click(self._toggle_record)
         self.get_viser.on_click(lambda e: e.client and app.recorder.viser_bytes and
                                 e.client.send_file_download("session.viser",
@@ -237,11 +241,11 @@ class Panel:
         if rec.recording:
             rec.stop()
             self.record.label = "Start recording"
-            self.get_viser.disabled = self.get_csv.disabled = False
+            self.get_viser.disabled = self.get_csv.disabled = self.get_mcap.disabled = False
         else:
             rec.start()
             self.record.label = "Stop recording"
-            self.get_viser.disabled = self.get_csv.disabled = True
+            self.get_viser.disabled = self.get_csv.disabled = self.get_mcap.disabled = True
 
     def update(self, snap, timing: dict, engine_down: str | None) -> None:
         self.status.content = status_text(snap, timing, engine_down)

@@ -32,13 +32,18 @@ def csv_row(snap) -> list:
 
 
 class Recorder:
-    """start() / frame(snap) / stop(); then `viser_bytes` and `csv_text()` hold the session."""
+    """start() / frame(snap) / stop(); then `viser_bytes`, `csv_text()` and `mcap_bytes`
+    hold the session. handle_height: the device's sensing site above its platform [m]
+    (the MCAP's handle frame)."""
 
-    def __init__(self, server) -> None:
+    def __init__(self, server, handle_height: float) -> None:
         self.server = server
+        self.handle_height = handle_height
         self.serializer = None
         self.rows: list = []
         self.viser_bytes: bytes | None = None
+        self.mcap = None
+        self.mcap_bytes: bytes | None = None
         self._last_wall = 0.0
 
     @property
@@ -46,8 +51,11 @@ class Recorder:
         return self.serializer is not None
 
     def start(self) -> None:
+        from app.session.mcap_recording import McapBuffer
+
         self.serializer = self.server.get_scene_serializer()
         self.rows, self.viser_bytes = [], None
+        self.mcap, self.mcap_bytes = McapBuffer(self.handle_height), None
         self._last_wall = time.perf_counter()
 
     def frame(self, snap) -> None:
@@ -58,11 +66,13 @@ class Recorder:
         self.serializer.insert_sleep(now - self._last_wall)
         self._last_wall = now
         self.rows.append(csv_row(snap))
+        self.mcap.log(snap)
 
     def stop(self) -> None:
         if self.serializer is not None:
             self.viser_bytes = self.serializer.serialize()
             self.serializer = None
+            self.mcap_bytes, self.mcap = self.mcap.close(), None
 
     def csv_text(self) -> str:
         out = io.StringIO()
