@@ -86,6 +86,10 @@ def claims(controllers: dict[str, dict]) -> list[str]:
                        + ", ".join(f"{n} {_f(v)} s" for n, v in r.items()) + ".")
     if ok(nrl) and ok("FTC-NFTSMC1"):
         p2, p1 = controllers[nrl]["eso_peak"], controllers["FTC-NFTSMC1"]["eso_peak"]
+        if not (p1 and p2):
+            out.append("- ESO2 peaks less than ESO1 after the fault onset (thesis claim): cannot "
+                       "be judged here, a run stopped before the fault (see the outcome).")
+            return out
         verdict = "holds" if _compare(p2, p1) == "less" else "does not hold"
         out.append(f"- ESO2 peaks less than ESO1 after the fault onset (thesis claim): {verdict}"
                    f" here: max |x3_hat| in the 0.5 s after it {p2:.4g} (ESO2, Proposed FTC) "
