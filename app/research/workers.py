@@ -42,17 +42,20 @@ def default_workers() -> int:
 class LocalPool(Executor):
     """A pool of `workers` spawned processes (spawn: MuJoCo and threads do not survive fork)."""
 
-    def __init__(self, workers: int | None = None) -> None:
+    def __init__(self, workers: int | None = None, spawn_single: bool = False) -> None:
+        """spawn_single: run even a single worker in its own process (benchmarks compare
+        1 and 2 processes); by default one worker runs in this process."""
         self.workers = workers or default_workers()
         if self.workers < 1:
             raise InputError(f"--workers must be >= 1, got {self.workers}")
+        self.spawn_single = spawn_single
         self._pool = None
 
     def map_unordered(self, fn, items):
         items = list(items)
         if not items:
             return
-        if self.workers == 1:  # no process at all: the same code in this process
+        if self.workers == 1 and not self.spawn_single:  # the same code in this process
             for item in items:
                 yield item, fn(item)
             return
