@@ -50,10 +50,10 @@ def world_background(spec: WorldSpec, width_px: int = WIDTH_PX) -> np.ndarray:
         else:
             continue
         img[mask] = colour
-    gx, gy = spec.goal_position
-    img[np.hypot(X - gx, Y - gy) <= spec.goal_radius] = GOAL
     route = np.array([spec.start_pose[:2], *spec.route()], float)
     _polyline(img, route, scale, spec.size[1], ROUTE)
+    gx, gy = spec.goal_position
+    img[np.hypot(X - gx, Y - gy) <= spec.goal_radius] = GOAL     # over the route's end
     return img
 
 
