@@ -44,6 +44,8 @@ CHANNEL_BYTES = 4 << 20
 SPIN_S = 0.0002                    # spin the last 0.2 ms before a deadline (sleep overshoots)
 MAX_LAG_S = 0.05                   # further behind than this: drop the missed deadlines
 WINDOW = 1000                      # ticks in the timing statistics (1 s at 1 kHz)
+START_TIMEOUT_S = 180.0            # a cold compile of the control core on 2 busy cores; a
+                                   # start that crashes is seen at once, not after this
 
 
 @dataclass(frozen=True)
@@ -309,7 +311,7 @@ class EngineProcess:
     `deaths` lists every such death of this handle; `restart()` starts a new one.
     """
 
-    def __init__(self, spec: EngineSpec = EngineSpec(), timeout_s: float = 60.0) -> None:
+    def __init__(self, spec: EngineSpec = EngineSpec(), timeout_s: float = START_TIMEOUT_S) -> None:
         self.spec = spec
         self.timeout_s = timeout_s
         self.deaths: list[str] = []
