@@ -80,6 +80,32 @@ def comparison_table(spec: TuningSpec, best: dict, rows: dict[str, list[dict]]) 
     return lines
 
 
+def _draw(r: dict) -> tuple:
+    return tuple(r[c] for c in ("faults", "payload_pct", "com_offset_mm", "leg_noise_counts",
+                                "disturbance", "seed"))
+
+
+def paired_table(spec: TuningSpec, rows: dict[str, list[dict]]) -> list[str]:
+    """Tuned minus each preset, over the held-out draws both finished (paired 95 % CI)."""
+    tuned = {_draw(r): r for r in rows["tuned"] if r["outcome"] == "ok"}
+    lines = ["| tuned minus | draws | objective | sum MAE mm+mrad | chattering N/s | "
+             "RMS leg force N |", "|---|---|---|---|---|---|"]
+    metrics = (lambda r: score(r, spec.objective),
+               lambda r: sum(r[f"mae_{x}"] for x in AXES) * MAE_SCALE,
+               lambda r: r["chattering_n_per_s"], lambda r: r["rms_tau_n"])
+    for label, rs in rows.items():
+        if label == "tuned":
+            continue
+        pairs = [(tuned[_draw(r)], r) for r in rs if r["outcome"] == "ok" and _draw(r) in tuned]
+        cells = []
+        for f in metrics:
+            ci = mean_ci([f(a) - f(b) for a, b in pairs])
+            cells.append(ci.text() + (" *" if ci.excludes_zero() else ""))
+        lines.append(f"| {label} | {len(pairs)} | " + " | ".join(cells) + " |")
+    return lines + ["", "(* the 95 % CI excludes 0; negative = lower for the tuned gains; "
+                    "a preset that safe-stopped on every draw has no pairs.)"]
+
+
 def plot_history(path: Path, study) -> Path:
     import matplotlib
 
@@ -187,6 +213,7 @@ def write_report(spec: TuningSpec, study, out: Path, executor) -> dict:
     if imp:
         plot_importance(out / "importance.png", imp)
     rows = held_out_rows(spec, best, executor)
-    comparison = comparison_table(spec, best, rows)
+    comparison = comparison_table(spec, best, rows) + ["", "Paired over the same draws:",
+                                                       "", *paired_table(spec, rows)]
     (out / "report.md").write_text(report_markdown(spec, study, best, comparison, imp))
     return {"best": best, "held_out": rows}
