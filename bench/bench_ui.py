@@ -3,6 +3,8 @@
     ui_loop_p99_ms          engine loop period p99 [ms], UI at 30 Hz, no browser (target <= 1.5)
     ui_frame_ms             one UI frame's CPU time (scene, gizmo, status, plots, flush) [ms] (<= 5)
     ui_loop_p99_browser_ms  the loop's period p99 with headless Chromium connected [ms]
+    ui_minimap_ms           one minimap redraw [ms] (<= 2)
+    mcap_frame_ms           one frame of the Foxglove topics into MCAP [ms] (<= 0.5)
 
 The loop runs in its own process (app.session.process); the robot is driven by a
 held hand so every part of the scene changes. The p99 is the median over
@@ -59,8 +61,52 @@ def _measure(browser: bool) -> tuple[float, float]:
         app.close()
 
 
+def _per_call_ms(fn, n: int) -> float:
+    fn()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t0) / n * 1e3
+
+
+def _snapshot():
+    from app.session.process import EngineSpec, build_engine
+
+    engine = build_engine(EngineSpec())
+    engine.start()
+    engine.set_hand_target((0.012, 0.004))
+    for _ in range(1500):   # past the first scans, the robot moving
+        engine.step()
+    return engine
+
+
+def minimap_ms() -> float:
+    """One minimap redraw (numpy raster of path, scan and robot) [ms]."""
+    from app.ui.minimap import render_minimap, world_background
+
+    engine = _snapshot()
+    snap, spec = engine.snapshot(), engine.world_spec
+    background = world_background(spec)
+    return _per_call_ms(lambda: render_minimap(background, spec, snap), 200)
+
+
+def mcap_frame_ms() -> float:
+    """One frame of the Foxglove topics (every topic but /scan) into an in-memory MCAP [ms]."""
+    from app.session.mcap_recording import McapBuffer
+
+    engine = _snapshot()
+    snap = engine.snapshot()
+    buffer = McapBuffer(engine.desc.sensor.height)
+    try:
+        return _per_call_ms(lambda: buffer.topics.log_frame(snap), 500)
+    finally:
+        buffer.close()
+
+
 BENCHMARKS = {
     "ui_loop_p99_ms": lambda: _measure(False)[0],
     "ui_frame_ms": lambda: _measure(False)[1],
     "ui_loop_p99_browser_ms": lambda: _measure(True)[0],
+    "ui_minimap_ms": minimap_ms,          # (<= 2: at 7.5 Hz, under 2 % of a core)
+    "mcap_frame_ms": mcap_frame_ms,       # (<= 0.5: 100 Hz in a headless run)
 }
