@@ -99,6 +99,7 @@ class MightyZapBus:
         self.last_error: dict[int, int] = {}
         self._quiet_until = 0.0  # monotonic time before which nothing is sent
         self.lost_replies = 0    # attempts that got no reply (each retried or failed)
+        self._owed_echo = b""    # a write-only packet whose echo has not come back yet
         self.echo_on = echo == "on"
         if echo == "auto":
             self.echo_on = self.detect_echo()
@@ -296,8 +297,26 @@ class MightyZapBus:
 
     def _write_only(self, packet: bytes) -> None:
         self._wait_quiet()
+        self._settle_echo()
         self._send(packet)
         self._quiet_for(self.profile.write_gap_s)
+
+    def _read_back(self, n: int) -> bytes:
+        deadline = time.monotonic() + self.timeout_s
+        heard = b""
+        while len(heard) < n:
+            chunk = self.port.read_until_deadline(n - len(heard), deadline)
+            if not chunk:
+                break
+            heard += chunk
+        return heard
+
+    def _settle_echo(self) -> None:
+        """The late echo a write-only packet still owes, read before anything else is sent:
+        late (a busy host) is fine, never (an adapter that does not echo) is a bus error."""
+        owed, self._owed_echo = self._owed_echo, b""
+        if owed:
+            self._check_echo(owed, self._read_back(len(owed)))
 
     def _wait_quiet(self) -> None:
         wait = self._quiet_until - time.monotonic()
@@ -309,19 +328,19 @@ class MightyZapBus:
 
     def _send(self, packet: bytes, retryable: bool = False) -> None:
         """Write a packet; with echo on, read it back and check it. A missing echo is a
-        `DriverTimeout` if `retryable` (the request is sent again), else a bus error."""
+        `DriverTimeout` if `retryable` (the request is sent again), else still owed."""
         self.port.write(packet)
         if not self.echo_on:
             return
-        deadline = time.monotonic() + self.timeout_s
-        heard = b""
-        while len(heard) < len(packet):
-            chunk = self.port.read_until_deadline(len(packet) - len(heard), deadline)
-            if not chunk:
-                break
-            heard += chunk
+        heard = self._read_back(len(packet))
         if not heard and retryable:
             raise DriverTimeout("no echo of the request")
+        if not heard:
+            self._owed_echo = packet  # write-only: checked before the next packet
+            return
+        self._check_echo(packet, heard)
+
+    def _check_echo(self, packet: bytes, heard: bytes) -> None:
         if heard != packet:
             got = f"read back {heard.hex(' ')}" if heard else \
                 f"nothing came back within {self.timeout_s * 1e3:.0f} ms"
@@ -339,11 +358,12 @@ class MightyZapBus:
             self.profile.write_gap_s
         for _ in range(attempts):
             self._wait_quiet()
+            self._settle_echo()
             self.port.discard_input()  # a late reply to an earlier request
             reason = f"no reply within {self.timeout_s * 1e3:.0f} ms"
             try:
                 self._send(packet, retryable=True)
-                frame = self._read_reply(device_id, n_data, what)
+                frame = self._read_reply(device_id, n_data, what, packet)
             except DriverChecksumError as exc:
                 error, reason = DriverChecksumError, f"corrupt reply ({exc})"
                 continue
@@ -360,7 +380,8 @@ class MightyZapBus:
         raise error(f"MightyZap ID {device_id} on {self.port.path}: {what}: {reason} "
                     f"({attempts} attempt{'s' if attempts > 1 else ''})")
 
-    def _read_reply(self, device_id: int, n_data: int, what: str) -> ir.Frame | None:
+    def _read_reply(self, device_id: int, n_data: int, what: str,
+                    request: bytes) -> ir.Frame | None:
         want = ir.feedback_length(n_data)
         parser = ir.IrFrameParser()
         deadline = time.monotonic() + self.timeout_s
@@ -375,6 +396,8 @@ class MightyZapBus:
             for frame in parser.feed(chunk):
                 if frame.device_id != device_id:
                     continue  # a stale reply from another actuator
+                if self.echo_on and frame.encode() == request:
+                    continue  # the late echo of an earlier attempt of this request
                 if frame.code & ~ir.ERR_DEFINED:
                     # An instruction code where the error byte belongs: a request read back.
                     hint = " (it reads as a request: the adapter echoes, use --echo on)" \

@@ -70,8 +70,9 @@ def test_an_echo_the_driver_does_not_expect_is_a_clear_protocol_error(echoing):
 
 def test_echo_on_without_an_echo_is_a_bus_error_naming_the_port(zap_emulator):
     bus = open_bus(zap_emulator, "on")
-    with pytest.raises(DriverBusError, match=f"{zap_emulator.path}.*echo mismatch"):
-        bus.sync_goal_positions({1: 100})
+    bus.sync_goal_positions({1: 100})  # its echo may come late: checked before the next
+    with pytest.raises(DriverBusError, match=f"{zap_emulator.path}.*echo mismatch.*nothing"):
+        bus.sync_goal_positions({1: 200})
     bus.close()
     with pytest.raises(DriverInputError, match="echo 'yes'"):
         open_bus(zap_emulator, "yes")
