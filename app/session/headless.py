@@ -53,10 +53,11 @@ def run_scenario(scenario: Scenario, out: Path | None = None,
     and `Interrupted` is raised (the CLI exits with 130 or 143).
     """
     out = check_output_dir(out) if out is not None else None
-    engine = build_engine(scenario)
     interrupted: Interrupted | None = None
     with catch_interrupts() as interrupt:
+        engine = build_engine(scenario)  # a signal while it starts: stop before any output
         try:
+            interrupt.check(0.0)
             sinks = RunSinks(out, engine, scenario)
         except BaseException:
             engine.device.close()

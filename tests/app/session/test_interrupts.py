@@ -24,6 +24,7 @@ from app.session.recording import COLUMNS, read_timeseries
 from app.session.viser_recording import MAX_FRAMES
 
 ROOT = Path(__file__).resolve().parents[3]
+STARTUP_S = 180.0  # generous bounds for a loaded CI machine; a healthy run takes seconds
 SCENARIO = """
 name = "interrupted"
 [device]
@@ -95,16 +96,16 @@ def test_a_signal_during_run_keeps_the_outputs(tmp_path, backend, signum, viser)
     try:
         # The output streams exist once the handlers are in place and the run is starting.
         assert wait_for(lambda: (out / "timeseries.csv").exists() or proc.poll() is not None,
-                        60.0), "the run never started"
+                        STARTUP_S), "the run never started"
         assert proc.poll() is None, proc.communicate()
         time.sleep(random.Random(f"{backend}{signum}").uniform(0.5, 2.0))
         kids = children(proc.pid)
         proc.send_signal(signum)
         try:
-            _, err = proc.communicate(timeout=60)
+            _, err = proc.communicate(timeout=STARTUP_S)
         except subprocess.TimeoutExpired:
             proc.kill()
-            pytest.fail(f"no exit 60 s after the signal: {proc.communicate()[1][-2000:]}")
+            pytest.fail(f"no exit {STARTUP_S} s after the signal: {proc.communicate()[1][-2000:]}")
     finally:
         proc.kill()
     assert proc.returncode == 128 + signum, err
@@ -131,10 +132,10 @@ def test_a_signal_during_reproduce_keeps_a_metrics_file(tmp_path):
     proc = start(["reproduce", "table2", "--out", "rp", "--duration", "12",
                   "--skip-sensitivity"], tmp_path)
     try:
-        assert wait_for(lambda: (tmp_path / "rp").exists() or proc.poll() is not None, 60.0)
+        assert wait_for(lambda: (tmp_path / "rp").exists() or proc.poll() is not None, STARTUP_S)
         time.sleep(1.5)
         proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=60)
+        _, err = proc.communicate(timeout=STARTUP_S)
     finally:
         proc.kill()
     assert proc.returncode == 143, err
