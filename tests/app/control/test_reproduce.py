@@ -184,3 +184,21 @@ def test_the_device_file_selects_the_payload(tmp_path):
     with pytest.raises(InputError, match="dev.toml: payload: unknown value 'gold'; expected one "
                                          "of haptic, bare"):
         parse_device(Table(data, "dev.toml"))
+
+
+def test_time_series_fall_back_to_csv_without_pyarrow(tmp_path, monkeypatch):
+    import csv
+    import importlib.util
+
+    from app.control import reproduce_timeseries as ts
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(ts.importlib.util, "find_spec",
+                        lambda name, *a: None if name == "pyarrow" else real(name, *a))
+    blocks = [({"controller": "A"}, {"t_s": np.array([0.0, 0.001]), "v": np.array([1.0, 2.5])}),
+              ({"controller": "B"}, {"t_s": np.array([0.0]), "v": np.array([-3.0])})]
+    path = ts.write_timeseries(tmp_path, "tableX", blocks)
+    assert path.name == "tableX_timeseries.csv"
+    rows = list(csv.reader(path.open()))
+    assert rows == [["controller", "t_s", "v"], ["A", "0", "1"], ["A", "0.001", "2.5"],
+                    ["B", "0", "-3"]]
