@@ -53,7 +53,9 @@ def step(coef: np.ndarray, limits: np.ndarray, home: np.ndarray, prm: np.ndarray
     if not _surely_reachable(prm, state, x):
         lo = prm[PRM_MIN_LENGTH] + prm[PRM_MARGIN]
         hi = prm[PRM_MAX_LENGTH] - prm[PRM_MARGIN]
-        pose = home + x
+        pose = np.empty(6)
+        for i in range(6):
+            pose[i] = home[i] + x[i]
         lengths = np.empty(6)
         leg_lengths(a, b, pose, lengths)
         leg = stroke_violation(lengths, lo, hi, out[OUT_INFO:OUT_INFO + 3])
@@ -63,7 +65,10 @@ def step(coef: np.ndarray, limits: np.ndarray, home: np.ndarray, prm: np.ndarray
             _clamp(home, a, b, lo, hi, state[ST_X:ST_X + 6], x)
         else:
             state[ST_REF:ST_REF + 6] = x
-            state[ST_MARGIN] = min(lengths.min() - lo, hi - lengths.max())
+            low, high = lengths[0], lengths[0]
+            for i in range(1, 6):
+                low, high = min(low, lengths[i]), max(high, lengths[i])
+            state[ST_MARGIN] = min(low - lo, hi - high)
             state[ST_CHECKED] = 1.0
     out[OUT_CLAMP] = clamp
     if clamp != NOT_CLAMPED:

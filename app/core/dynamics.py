@@ -72,75 +72,95 @@ def _centred(prm, pose, vel, M, V, G) -> None:
 
 @kernel
 def _offset(prm, pose, vel, M, V, G) -> None:
-    # Jacobians of the COM velocity and the angular velocity on Xdot:
-    # v_c = J_v Xdot, J_v = [I, -[R c]x E]; omega = J_w Xdot, J_w = [0, E].
-    # (Plain loops: numba's matrix product would need SciPy's BLAS.)
+    # With E the Euler-rate map (omega = E rpy_dot), r = R c the COM offset in the base
+    # frame, v_c = p_dot + omega x r = J_v Xdot with J_v = [I, -[r]x E], and
+    # omega = J_w Xdot, J_w = [0, E]:
+    #   M = m J_v^T J_v + J_w^T I_w J_w,  I_w = R diag(I) R^T
+    #   V = m J_v^T (J_v_dot Xdot) + J_w^T (I_w (E_dot rpy_dot) + omega x I_w omega)
+    #   G = J_v^T [0, 0, m g]
+    # written out block by block in plain loops (quick to compile, no allocations).
     m, g = prm[0], prm[7]
-    Rf = np.empty(9)
-    rotation_entries(pose[3], pose[4], pose[5], Rf)
-    R = Rf.reshape((3, 3))
+    R = np.empty(9)
+    rotation_entries(pose[3], pose[4], pose[5], R)
     cp, sp = math.cos(pose[4]), math.sin(pose[4])
     cy, sy = math.cos(pose[5]), math.sin(pose[5])
     dp, dy = vel[4], vel[5]
-    E = np.array([[cp * cy, -sy, 0.0], [cp * sy, cy, 0.0], [-sp, 0.0, 1.0]])
-    Ed = np.array([[-sp * cy * dp - cp * sy * dy, -cy * dy, 0.0],
-                   [-sp * sy * dp + cp * cy * dy, -sy * dy, 0.0],
-                   [-cp * dp, 0.0, 0.0]])
-    omega = _mv(E, vel[3:6].copy())
-    Iw = np.zeros((3, 3))
+    E = np.empty((3, 3))
+    E[0, 0], E[0, 1], E[0, 2] = cp * cy, -sy, 0.0
+    E[1, 0], E[1, 1], E[1, 2] = cp * sy, cy, 0.0
+    E[2, 0], E[2, 1], E[2, 2] = -sp, 0.0, 1.0
+    Ed = np.empty((3, 3))
+    Ed[0, 0], Ed[0, 1], Ed[0, 2] = -sp * cy * dp - cp * sy * dy, -cy * dy, 0.0
+    Ed[1, 0], Ed[1, 1], Ed[1, 2] = -sp * sy * dp + cp * cy * dy, -sy * dy, 0.0
+    Ed[2, 0], Ed[2, 1], Ed[2, 2] = -cp * dp, 0.0, 0.0
+    rate = vel[3:6]
+    omega, r, r_dot = np.empty(3), np.empty(3), np.empty(3)
+    Iw = np.empty((3, 3))
+    for i in range(3):
+        omega[i] = E[i, 0] * rate[0] + E[i, 1] * rate[1] + E[i, 2] * rate[2]
+        r[i] = R[3 * i] * prm[4] + R[3 * i + 1] * prm[5] + R[3 * i + 2] * prm[6]
+        for j in range(3):
+            Iw[i, j] = (R[3 * i] * prm[1] * R[3 * j] + R[3 * i + 1] * prm[2] * R[3 * j + 1]
+                        + R[3 * i + 2] * prm[3] * R[3 * j + 2])
+    _cross(omega, r, r_dot)
+    Jr = np.empty((3, 3))    # rotational block of J_v: -[r]x E
+    Jr_dot = np.empty((3, 3))
+    col, tmp, tmp2 = np.empty(3), np.empty(3), np.empty(3)
+    for j in range(3):
+        for i in range(3):
+            col[i] = E[i, j]
+        _cross(r, col, tmp)
+        _cross(r_dot, col, tmp2)
+        for i in range(3):
+            col[i] = Ed[i, j]
+        _cross(r, col, col)
+        for i in range(3):
+            Jr[i, j] = -tmp[i]
+            Jr_dot[i, j] = -tmp2[i] - col[i]
+    EtIwE = np.zeros((3, 3))
     for i in range(3):
         for j in range(3):
-            for k in range(3):
-                Iw[i, j] += R[i, k] * prm[1 + k] * R[j, k]
-    rc = _mv(R, prm[4:7].copy())
-    rc_dot = _cross(omega, rc)
-    Jv = np.zeros((3, 6))
-    Jv_dot = np.zeros((3, 6))
-    Jw = np.zeros((3, 6))
-    Jw_dot = np.zeros((3, 6))
-    for i in range(3):
-        Jv[i, i] = 1.0
-    Jv[:, 3:] = -_mm(_skew(rc), E)
-    Jv_dot[:, 3:] = -_mm(_skew(rc_dot), E) - _mm(_skew(rc), Ed)
-    Jw[:, 3:] = E
-    Jw_dot[:, 3:] = Ed
-    v = vel.copy()
-    JvT, JwT = Jv.T.copy(), Jw.T.copy()
-    M[:, :] = m * _mm(JvT, Jv) + _mm(_mm(JwT, Iw), Jw)
-    inner = _mv(Iw, _mv(Jw_dot, v)) + _cross(omega, _mv(Iw, omega))
-    V[:] = m * _mv(JvT, _mv(Jv_dot, v)) + _mv(JwT, inner)
-    G[:] = _mv(JvT, np.array([0.0, 0.0, m * g]))
-
-
-@kernel
-def _mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    out = np.zeros((a.shape[0], b.shape[1]))
-    for i in range(a.shape[0]):
-        for j in range(b.shape[1]):
             acc = 0.0
-            for k in range(a.shape[1]):
-                acc += a[i, k] * b[k, j]
-            out[i, j] = acc
-    return out
-
-
-@kernel
-def _mv(a: np.ndarray, x: np.ndarray) -> np.ndarray:
-    out = np.zeros(a.shape[0])
-    for i in range(a.shape[0]):
+            for k in range(3):
+                for n in range(3):
+                    acc += E[k, i] * Iw[k, n] * E[n, j]
+            EtIwE[i, j] = acc
+    M[:, :] = 0.0
+    for i in range(3):
+        M[i, i] = m
+        for j in range(3):
+            M[i, 3 + j] = m * Jr[i, j]
+            M[3 + j, i] = m * Jr[i, j]
+            acc = 0.0
+            for k in range(3):
+                acc += Jr[k, i] * Jr[k, j]
+            M[3 + i, 3 + j] = m * acc + EtIwE[i, j]
+    a_v, inner, Iomega, gyro = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for i in range(3):
+        a_v[i] = Jr_dot[i, 0] * rate[0] + Jr_dot[i, 1] * rate[1] + Jr_dot[i, 2] * rate[2]
+        Iomega[i] = Iw[i, 0] * omega[0] + Iw[i, 1] * omega[1] + Iw[i, 2] * omega[2]
+    _cross(omega, Iomega, gyro)
+    for i in range(3):
         acc = 0.0
-        for k in range(a.shape[1]):
-            acc += a[i, k] * x[k]
-        out[i] = acc
-    return out
+        for k in range(3):
+            e_dot_rate = Ed[k, 0] * rate[0] + Ed[k, 1] * rate[1] + Ed[k, 2] * rate[2]
+            acc += Iw[i, k] * e_dot_rate
+        inner[i] = acc + gyro[i]
+    for i in range(3):
+        V[i] = m * a_v[i]
+        G[i] = m * g if i == 2 else 0.0
+        acc_v, acc_w = 0.0, 0.0
+        for k in range(3):
+            acc_v += Jr[k, i] * a_v[k]
+            acc_w += E[k, i] * inner[k]
+        V[3 + i] = m * acc_v + acc_w
+        G[3 + i] = Jr[2, i] * m * g
 
 
 @kernel
-def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return np.array([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                     u[0] * v[1] - u[1] * v[0]])
-
-
-@kernel
-def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+def _cross(u: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+    """out = u x v (3,); out may be v."""
+    x = u[1] * v[2] - u[2] * v[1]
+    y = u[2] * v[0] - u[0] * v[2]
+    z = u[0] * v[1] - u[1] * v[0]
+    out[0], out[1], out[2] = x, y, z

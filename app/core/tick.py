@@ -102,7 +102,9 @@ def sense(a: np.ndarray, b: np.ndarray, geo: np.ndarray, home: np.ndarray, ls: n
     elif running and mode == TRAJECTORY:
         buf[S_REF_POSE:S_REF_ACC + 6] = ref_in
     elif running:
-        push = hand + feedback
+        push = np.empty(6)
+        for i in range(6):
+            push[i] = hand[i] + feedback[i]
         admittance.step(adm_coef, adm_limits, home, adm_prm, a, b, adm_state, push,
                         buf[S_ADM:S_ADM + admittance.N_OUT])
     else:
@@ -136,8 +138,12 @@ def _measure(a, b, geo, ls, J, lengths, wrench_sensor, buf) -> int:
                 same = False
         if same:
             return TRIP_NONE  # the same encoder counts as last tick: same pose and Jacobian
-    x = ls[LS_POSE:LS_POSE + 6].copy()
-    Jg = J.copy()
+    x = np.empty(6)
+    Jg = np.empty((6, 6))
+    for i in range(6):
+        x[i] = ls[LS_POSE + i]
+        for j in range(6):
+            Jg[i, j] = J[i, j]
     if not kinematics.forward(a, b, lengths, x, Jg, ls[LS_HAVE_J] != 0.0, geo[GEO_TOL],
                               FK_MAX_ITER):
         return TRIP_FK
