@@ -41,3 +41,16 @@ def test_hostile_device_name_is_escaped():
     assert ET.fromstring(xml).get("model") == name
     model = _compile(xml)
     assert model.nbody == 16
+
+
+def test_export_mjcf_of_a_device_named_with_quotes_is_well_formed(tmp_path):
+    from app.cli import main
+    from tests.app.bad_inputs_support import edited, thesis_device, toml_dumps
+
+    name = 'the "quoted" <device> & co'
+    (tmp_path / "dev.toml").write_text(toml_dumps(edited(thesis_device(), "name", name)))
+    assert main(["device", "check", str(tmp_path / "dev.toml")]) == 0
+    out = tmp_path / "d.xml"
+    assert main(["export-mjcf", str(out), "--device-file", str(tmp_path / "dev.toml")]) == 0
+    assert ET.parse(out).getroot().get("model") == name
+    assert _compile(out.read_text()).nbody == 16
