@@ -71,7 +71,7 @@ class HapticSample:
     """
 
     __slots__ = ("t", "_b", "safety_state", "safety_reason", "overload", "_controlled",
-                 "_clamped")
+                 "_clamped", "_control")
 
     def __init__(self, t: float, buffer: np.ndarray, safety_state: str,
                  safety_reason: str | None, overload: bool, controlled: bool,
@@ -80,6 +80,7 @@ class HapticSample:
         self.safety_state, self.safety_reason, self.overload = (safety_state, safety_reason,
                                                                 overload)
         self._controlled, self._clamped = controlled, clamped
+        self._control: ControlOutput | None = None
 
     def _v(self, start: int) -> np.ndarray:
         return self._b[start:start + 6]
@@ -99,7 +100,9 @@ class HapticSample:
 
     @property
     def control(self) -> ControlOutput | None:
-        return output_from(self._b[_S_CONTROL:]) if self._controlled else None
+        if self._control is None and self._controlled:
+            self._control = output_from(self._b[_S_CONTROL:])
+        return self._control
 
     @property
     def faults(self) -> FaultState:
