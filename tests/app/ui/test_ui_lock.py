@@ -227,9 +227,11 @@ def test_a_second_browser_changes_nothing(live):
         ctx = launch(pw)
         try:
             page = open_ui(ctx, app.port)
-            # tall enough for the whole panel: a click never waits on a scroll while the
-            # status lines above it change height
-            page.set_viewport_size({"width": 1280, "height": 2400})
+            # Only the panel is under test: no 3D drawing (software WebGL on two shared
+            # cores), and a page tall enough for the whole panel (no click waits on a scroll
+            # while the status lines above it change height)
+            page.add_style_tag(content="canvas { display: none !important; }")
+            page.set_viewport_size({"width": 1280, "height": 2000})
             assert _wait(lambda: len(app.server.get_clients()) == 2, 30.0)
             before = watch.state()
             handles = app.gate.handles()
