@@ -62,7 +62,7 @@ def canvas_pixels(page) -> np.ndarray:
     from PIL import Image
 
     box = canvas_box(page)
-    png = page.screenshot(clip=box)
+    png = page.screenshot(clip=box, timeout=180000)   # 2 shared cores, software WebGL
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), float)
 
 
@@ -80,3 +80,33 @@ def project(camera, box: dict, point) -> tuple[float, float]:
     aspect = box["width"] / box["height"]
     nx, ny = (d @ r) / (z * t * aspect), (d @ u) / (z * t)
     return box["x"] + (nx + 1) / 2 * box["width"], box["y"] + (1 - ny) / 2 * box["height"]
+
+
+def panel_box(page) -> dict:
+    """CSS-pixel box of viser's control panel (the paper holding the "Connected" title)."""
+    return page.evaluate("""() => {
+        for (const e of document.querySelectorAll('.mantine-Paper-root')) {
+            const r = e.getBoundingClientRect();
+            if (r.height > 200 && e.innerText.includes('Take control'))
+                return {x: r.x, y: r.y, width: r.width, height: r.height};
+        }
+        return null; }""")
+
+
+def drawn_fraction(page, tolerance: float = 12.0) -> float:
+    """Area of the bounding box of non-background canvas pixels / canvas area. The panel
+    (and its shadow), and the orientation gizmo in the bottom-left corner, count as
+    background: what is under the panel is not seen."""
+    pixels = canvas_pixels(page)
+    box, panel = canvas_box(page), panel_box(page)
+    background = pixels[2, pixels.shape[1] // 2]
+    drawn = np.abs(pixels - background).max(axis=2) > tolerance
+    if panel is not None:
+        x0 = int(panel["x"] - box["x"]) - 12
+        drawn[:, max(0, x0):] = False
+    drawn[-90:, :90] = False
+    rows, cols = np.nonzero(drawn)
+    if not len(rows):
+        return 0.0
+    area = (rows.max() - rows.min() + 1) * (cols.max() - cols.min() + 1)
+    return float(area / drawn.size)

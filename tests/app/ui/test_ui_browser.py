@@ -15,7 +15,15 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from browser import canvas_box, canvas_pixels, launch, open_ui, project  # noqa: E402
+from browser import (  # noqa: E402
+    canvas_box,
+    canvas_pixels,
+    close_toasts,
+    drawn_fraction,
+    launch,
+    open_ui,
+    project,
+)
 
 from app.session.process import EngineProcess  # noqa: E402
 from app.ui.app import UiApp  # noqa: E402
@@ -42,13 +50,18 @@ def app():
 
 
 @pytest.fixture(scope="module")
-def page(app):
+def browser(app):
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
         ctx = launch(p)
-        yield open_ui(ctx, app.port)
+        yield ctx
         ctx.close()
+
+
+@pytest.fixture(scope="module")
+def page(app, browser):
+    return open_ui(browser, app.port)
 
 
 def snap(app):
@@ -65,6 +78,16 @@ def test_page_loads_and_canvas_is_not_blank(app, page):
     pixels = canvas_pixels(page)
     # more than a background colour: the device, the world floor and obstacles are drawn
     assert len(np.unique(pixels.reshape(-1, 3)[::37], axis=0)) > 50
+
+
+def test_overview_frames_the_device_and_the_world(app, page):
+    """On load: the bounding box of what is drawn covers >= 40 % of the 1280x800 canvas.
+    The panel, the orientation gizmo (bottom left) and toasts are not counted as drawn."""
+    close_toasts(page)
+    time.sleep(0.5)
+    fraction = drawn_fraction(page)
+    print(f"overview: drawn bounding box {100 * fraction:.0f} % of the canvas")
+    assert fraction >= 0.40
 
 
 def test_start_runs_the_session(app, page):
@@ -131,3 +154,149 @@ def test_fault_preset_shows_faulty_legs(app, page):
             return s ? s.message.props.text : null; }""", name)
     wait_for(lambda: label("/device/leg2") == "2 FAULT")
     assert [label(f"/device/leg{i}") for i in (1, 4, 6)] == ["1", "4 FAULT", "6 FAULT"]
+
+
+# -- the paths below were only tested server-side before -------------------------------------
+def open_folder(page, name: str) -> None:
+    """Expand a collapsed panel folder (its title toggles it)."""
+    page.get_by_text(name, exact=True).first.click()
+    time.sleep(0.3)
+
+
+def test_run_scenario_drives_the_robot(app, page):
+    page.get_by_role("button", name="Take control").click()
+    wait_for(lambda: app.lock.owner is not None)
+    open_folder(page, "Scenario")
+    page.get_by_role("button", name="Run scenario").click()     # the shipped thesis-teleop
+    wait_for(lambda: snap(app).state == "running")
+    x0, y0, _ = snap(app).robot_pose
+    wait_for(lambda: np.hypot(snap(app).robot_pose[0] - x0, snap(app).robot_pose[1] - y0)
+             > 0.1, timeout=60)                                 # the scenario's pilot drives
+
+
+def test_driver_view_follows_the_robot_with_the_scan_in_view(app, page):
+    from app.ui.scene import driver_camera
+
+    client = next(iter(app.server.get_clients().values()))
+    open_folder(page, "Camera")
+    page.get_by_role("button", name="Driver").click()
+
+    def follows() -> bool:
+        want, _ = driver_camera(app.scene.spec, snap(app).robot_pose)
+        return np.linalg.norm(np.asarray(client.camera.position) - want) < 0.02
+    wait_for(follows)
+    start = np.asarray(client.camera.position)
+    wait_for(lambda: np.linalg.norm(np.asarray(client.camera.position) - start) > 0.005,
+             timeout=60)                                         # it moves with the robot
+    assert follows()
+    time.sleep(1.0)
+    pixels = canvas_pixels(page)
+    lidar_red = (np.abs(pixels - (230, 30, 30)).max(axis=2) < 40).sum()
+    assert lidar_red > 30                                        # the lidar returns are seen
+
+
+def test_minimap_updates_at_5_hz_or_more(app, page):
+    n0, t0 = app.minimap.updates, time.monotonic()
+    srcs = set()
+    for _ in range(8):
+        srcs.add(page.evaluate("""() => { for (const img of document.querySelectorAll('img'))
+            if (img.src.startsWith('blob:') || img.src.startsWith('data:')) return img.src;
+            return null; }"""))
+        time.sleep(0.25)
+    rate = (app.minimap.updates - n0) / (time.monotonic() - t0)
+    print(f"minimap: {rate:.1f} updates/s")
+    assert rate >= 5.0
+    assert len(srcs - {None}) >= 3                               # the browser's image changes
+
+
+def test_record_downloads_load(app, page, tmp_path_factory):
+    import csv
+    import struct
+
+    import msgspec
+    import zstandard
+    from mcap.reader import make_reader
+
+    from app.ui.record import COLUMNS
+
+    open_folder(page, "Record")
+    page.get_by_role("button", name="Start recording").click()
+    wait_for(lambda: app.recorder.recording)
+    time.sleep(2.0)
+    page.get_by_role("button", name="Stop recording").click()
+    wait_for(lambda: app.recorder.viser_bytes is not None)
+    folder = tmp_path_factory.mktemp("downloads")
+    with page.expect_download() as got:
+        page.get_by_role("button", name="Download .viser").click()
+    viser_file = folder / "session.viser"
+    got.value.save_as(viser_file)
+    raw = zstandard.ZstdDecompressor().decompressobj().decompress(viser_file.read_bytes())
+    (n,) = struct.unpack_from("<Q", raw)
+    recording = msgspec.msgpack.decode(raw[8:8 + n])
+    assert recording["durationSeconds"] > 1.0 and len(recording["messages"]) > 30
+    with page.expect_download() as got:
+        page.get_by_role("button", name="Download CSV").click()
+    csv_file = folder / "session.csv"
+    got.value.save_as(csv_file)
+    rows = list(csv.reader(csv_file.open()))
+    assert rows[0] == list(COLUMNS) and len(rows) > 30
+    t = [float(r[0]) for r in rows[1:]]
+    assert t == sorted(t) and t[-1] > t[0]
+    with page.expect_download() as got:
+        page.get_by_role("button", name="Download MCAP").click()
+    mcap_file = folder / "session.mcap"
+    got.value.save_as(mcap_file)
+    with mcap_file.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert {"/scan", "/tf", "/robot/pose", "/device/pose"} <= {
+        c.topic for c in summary.channels.values()}
+    assert summary.statistics.message_count > 100
+    app.recorded_dir = folder                                    # for the playback test
+
+
+def test_second_browser_sees_the_same_robot_and_cannot_drive(app, page, browser):
+    from app.ui.scene import WORLD_SCALE
+
+    page.get_by_role("button", name="Pause").click()
+    wait_for(lambda: snap(app).state == "paused")
+    other = browser.new_page()
+    other.set_default_timeout(60000)
+    other.goto(f"http://127.0.0.1:{app.port}/?fixedDpr=1")
+    other.get_by_text("Status:").first.wait_for(timeout=120000)
+    time.sleep(1.0)
+
+    def robot_xy(p):
+        return np.array(p.evaluate("""() => { const o =
+            window.__viserMutable.nodeRefFromName['/world/robot'];
+            return o ? [o.position.x, o.position.y] : null; }"""))
+    want = np.array(snap(app).robot_pose[:2]) * WORLD_SCALE
+    wait_for(lambda: np.allclose(robot_xy(other), want, atol=1e-4))
+    assert np.allclose(robot_xy(page), robot_xy(other), atol=1e-4)
+    other.get_by_role("button", name="Start", exact=True).click()
+    other.get_by_text("Not in control").first.wait_for(timeout=20000)
+    time.sleep(0.5)
+    assert snap(app).state == "paused"                           # nothing moved
+    other.close()
+
+
+def test_playback_of_a_recording_shows_the_scene(app, browser):
+    import subprocess
+
+    proc = subprocess.Popen([sys.executable, "-m", "app.cli", "playback",
+                             str(app.recorded_dir), "--port", "0"],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline()
+        url = line.split()[1]
+        assert url.startswith("http://127.0.0.1:") and "playbackPath=session.viser" in url
+        view = browser.new_page()
+        view.set_default_timeout(60000)
+        view.goto(url + "&fixedDpr=1")
+        wait_for(lambda: view.evaluate("""() => { const s = window.__viserSceneTree;
+            return !!(s && s.getState()['/device/housings'] && s.getState()['/world/robot']);
+            }"""), timeout=90)
+        wait_for(lambda: canvas_pixels(view).std() > 10, timeout=60)
+        view.close()
+    finally:
+        proc.terminate()
+        proc.wait(10)
