@@ -120,8 +120,7 @@ class UiApp:
                 client.add_notification("Engine", f"restart failed: {exc}", color="red",
                                         auto_close_seconds=10.0)
             return
-        self.engine_down = None
-        self._world_shown = None   # redraw the world the new engine runs
+        self.engine_down = None   # the frames redraw the world if the new engine runs another
         self.hand.release()
         self.panel.resend()
         for c in self.server.get_clients().values():
