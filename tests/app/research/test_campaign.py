@@ -58,10 +58,23 @@ def test_smoke_campaign_has_every_run_factor_and_metric(smoke_rows, tmp_path_fac
     assert by[("proposed", False, 1)]["eso_peak"] == 0.0
 
 
+def _start_ray(ray, attempts: int = 2) -> None:
+    """A local instance with 2 CPUs. Ray gives its raylet 30 s to register, which a
+    heavily loaded machine can miss: that start-up failure is retried once."""
+    for attempt in range(attempts):
+        try:
+            ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+            return
+        except Exception as exc:  # noqa: BLE001 - Ray raises a bare Exception here
+            ray.shutdown()
+            if "timed out during startup" not in str(exc) or attempt == attempts - 1:
+                raise
+
+
 def test_pool_and_ray_give_identical_rows(smoke_rows, tmp_path):
     import ray
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    _start_ray(ray)
     try:
         with RayPool("auto") as pool:
             assert pool.workers == 2
