@@ -38,7 +38,14 @@ from app.errors import InputError
 from app.hw_calibration import read_calibration
 from drivers import ir_protocol as ir
 from drivers import rft_protocol as rp
-from drivers.bus_timing import BITS_PER_BYTE, BusProfile, CycleSpec, cycle_timing
+from drivers.bus_timing import (
+    BITS_PER_BYTE,
+    DEFAULT_READ_GAP_S,
+    DEFAULT_WRITE_GAP_S,
+    BusProfile,
+    CycleSpec,
+    cycle_timing,
+)
 from drivers.errors import DriverError, DriverTimeout
 from drivers.mightyzap import MightyZapBus
 from drivers.rft import DEFAULT_BAUD as RFT_DEFAULT_BAUD
@@ -145,9 +152,13 @@ def _port(checks: list[Check], name: str, path: str) -> bool:
 
 
 # -- actuator bus ------------------------------------------------------------------------
-def _bus(checks, figures, args, profile: BusProfile, calibration) -> None:
+def _bus(checks, figures, args, configured: BusProfile, calibration) -> None:
+    # The checks run with gaps no shorter than the manual's, so that a too-short profile
+    # shows in the gap check only, not as actuators that seem not to answer.
+    safe = BusProfile(max(configured.write_gap_s, DEFAULT_WRITE_GAP_S),
+                      max(configured.read_gap_s, DEFAULT_READ_GAP_S), configured.turnaround_s)
     bus = MightyZapBus(args.actuators, args.baud, timeout_s=args.timeout, retries=1,
-                       echo="off", profile=profile)
+                       echo="off", profile=safe)
     try:
         _echo(checks, figures, bus, args.echo)
         first = len(checks)
@@ -156,7 +167,7 @@ def _bus(checks, figures, args, profile: BusProfile, calibration) -> None:
             del checks[first:]  # one line says it: none answers at this baud
             _baud_probe(checks, args, bus)
             return
-        _timing(checks, figures, bus, present)
+        _timing(checks, figures, bus, present, configured)
         _calibration(checks, bus, present, calibration)
     except DriverError as exc:
         checks.append(Check("actuator bus", "fail", str(exc),
@@ -247,8 +258,9 @@ def _ids(ids: list[int]) -> str:
     return _ranges(ids)
 
 
-def _timing(checks, figures, bus: MightyZapBus, present: list[int]) -> None:
-    configured = bus.profile
+def _timing(checks, figures, bus: MightyZapBus, present: list[int],
+            configured: BusProfile) -> None:
+    safe = bus.profile
     rtts = [bus.timed_ping(i) for i in present for _ in range(TIMED_PINGS)]
     wire_s = 2 * ir.feedback_length(0) * BITS_PER_BYTE / bus.port.baud
     rtt = statistics.median(rtts)
@@ -259,7 +271,7 @@ def _timing(checks, figures, bus: MightyZapBus, present: list[int]) -> None:
         if not _lossless(bus, present[0]):
             break
         shortest = gap_ms
-    bus.profile = configured
+    bus.profile = safe
     suggested = BusProfile(*(2 * [max(1.0, 2 * (shortest or 0.0)) / 1e3]),
                            round(max(turnaround, 0.0005), 4))
     rate = _rate(bus.port.baud, len(present), configured)

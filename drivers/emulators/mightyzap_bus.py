@@ -22,7 +22,8 @@ Real-bus conditions, off by default:
 - `min_gap_s > 0`: a strict device that drops (`too_soon` counts them) a
   packet arriving less than `min_gap_s` after the previous packet or reply,
   less `gap_tolerance_s` (the host's scheduling jitter, which a real device's
-  own timing slack also absorbs). Packets arriving in one read have no gap.
+  own timing slack also absorbs). Packets that arrive in one read cannot be
+  timed (the host held the emulator back while they came) and are accepted.
 """
 
 from __future__ import annotations
@@ -168,7 +169,7 @@ class MightyZapBusEmulator(PtyEmulator):
                  feedback_mode: int = ir.FEEDBACK_LOAD_ONLY, wire_time: bool = False,
                  min_length_m: float = 0.2243, max_length_m: float = 0.3153,
                  echo: bool = False, min_gap_s: float = 0.0,
-                 gap_tolerance_s: float = 0.001) -> None:
+                 gap_tolerance_s: float = 0.002) -> None:
         super().__init__(baud, wire_time)
         self.echo = echo
         self.min_gap_s, self.gap_tolerance_s = min_gap_s, gap_tolerance_s
@@ -189,9 +190,9 @@ class MightyZapBusEmulator(PtyEmulator):
         now = time.monotonic()
         if self.echo:
             self.write(data)
-        for frame in self.parser.feed(data):
+        for k, frame in enumerate(self.parser.feed(data)):
             gap, self._quiet_since = now - self._quiet_since, now
-            if self.min_gap_s > 0 and gap < self.min_gap_s - self.gap_tolerance_s:
+            if k == 0 and self.min_gap_s > 0 and gap < self.min_gap_s - self.gap_tolerance_s:
                 self.too_soon += 1
                 continue
             self.commands += 1

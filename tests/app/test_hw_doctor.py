@@ -39,12 +39,9 @@ def calibration(tmp_path):
     return str(path)
 
 
-QUICK = ("--write-gap-ms", "1", "--read-gap-ms", "1")  # where the gaps are not the point
-
-
-def doctor(hw, capsys, *extra, quick=True):
+def doctor(hw, capsys, *extra):
     code = cli.main(["hw", "doctor", "--actuators", hw.actuator_port, "--ft", hw.sensor_port,
-                     "--noise-s", "0.3", "--json", *(QUICK if quick else ()), *extra])
+                     "--noise-s", "0.3", "--json", *extra])
     out = capsys.readouterr()
     report = json.loads(out.out) if code in (0, 1) else None
     return code, report, out.err
@@ -56,7 +53,7 @@ def line(report, name):
 
 @pytest.mark.realtime  # the frame rate and the gap scan's replies are wall-clock figures
 def test_a_healthy_emulated_device_is_all_ok(hw, capsys, calibration):
-    code, report, _ = doctor(hw, capsys, "--calibration", calibration, quick=False)
+    code, report, _ = doctor(hw, capsys, "--calibration", calibration)
     assert code == 0 and report["ok"]
     assert [c["name"] for c in report["checks"] if c["level"] != "ok"] == []
     names = {c["name"] for c in report["checks"]}
@@ -147,8 +144,8 @@ def test_stroke_limits_that_clip_the_calibration_warn(hw, capsys, calibration):
 
 @pytest.mark.realtime
 def test_a_too_short_gap_on_a_strict_bus_is_detected(capsys):
-    with emulated(min_gap_s=0.003) as hw:
-        code, report, _ = doctor(hw, capsys, "--timeout", "0.02")
+    with emulated(min_gap_s=0.005) as hw:  # drops what comes < 3 ms after (2 ms tolerance)
+        code, report, _ = doctor(hw, capsys, "--write-gap-ms", "1", "--read-gap-ms", "1")
     gaps = line(report, "gaps")
     assert gaps["level"] == "warn" and "shorter than the bus tolerates" in gaps["detail"]
     assert 2.0 <= report["figures"]["shortest_lossless_gap_ms"] <= 5.0

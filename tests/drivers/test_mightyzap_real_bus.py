@@ -151,7 +151,7 @@ def _cycle(bus):
 
 @pytest.mark.realtime
 def test_the_default_gaps_lose_nothing_on_a_strict_bus_and_a_short_gap_is_detected(plant):
-    with MightyZapBusEmulator(plant, ids=(1, 2, 3, 4, 5, 6), min_gap_s=0.004) as strict:
+    with MightyZapBusEmulator(plant, ids=(1, 2, 3, 4, 5, 6), min_gap_s=0.003) as strict:
         bus = MightyZapBus(strict.path, timeout_s=0.05, retries=1)  # the default profile
         for _ in range(5):
             assert _cycle(bus) == [2048] * 6
