@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.config import Table, load_toml
+from app.config import MAX_DURATION_S, Table, load_toml
 from app.core import faults as kernels
 
 N_LEGS = 6
@@ -181,16 +181,26 @@ class Disturbance:
 
 
 # -- fault files ---------------------------------------------------------------------------
+# Physical ranges of a fault file's numbers: rho is a fraction (clipped to [0, 1] when
+# applied; its terms may swing past), the bias a force no 34 N actuator can exceed 30x.
+_LIMITS = {"rho": (10.0, ""), "bias": (1000.0, "N")}
+MAX_OMEGA = 1000.0   # [rad/s]: beyond half the 1 kHz sampling rate nothing is left to see
+MAX_PHASE = 1000.0   # [rad]
+
+
 def _signal(parent: Table, key: str) -> Signal:
     if key not in parent:
         return Signal()
     t = parent.table(key)
-    constant = t.number("constant", 0.0)
+    bound, unit = _LIMITS[key]
+    constant = t.number("constant", 0.0, min=-bound, max=bound, unit=unit)
     terms = []
     for term in t.tables("terms"):
         kind = term.string("kind", choices=("sin", "cos"))
-        terms.append(Term(kind, term.number("amplitude"), term.number("omega"),
-                          term.number("phase", 0.0)))
+        terms.append(Term(kind, term.number("amplitude", min=-bound, max=bound, unit=unit),
+                          term.number("omega", min=0.0, max=MAX_OMEGA, unit="rad/s"),
+                          term.number("phase", 0.0, min=-MAX_PHASE, max=MAX_PHASE,
+                                      unit="rad")))
         term.finish()
     t.finish()
     return Signal(constant, tuple(terms))
@@ -213,8 +223,8 @@ def parse_faults(table: Table) -> FaultSet:
         # Name the leg, not the array index, in every later message.
         t = Table(entry.data, entry.source, f"leg {leg}: ")
         t._used.add("leg")  # noqa: SLF001 - read above
-        start = t.number("start", 0.0, min=0.0)
-        end = t.number("end", None)
+        start = t.number("start", 0.0, min=0.0, max=MAX_DURATION_S, unit="s")
+        end = t.number("end", None, min=0.0, max=MAX_DURATION_S, unit="s")
         if end is not None and end <= start:
             raise t.error("end", f"must be after start = {start:g} s, got {end:g}")
         rho, bias = _signal(t, "rho"), _signal(t, "bias")
