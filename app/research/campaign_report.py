@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from app.research.runs import METRIC_NAMES
-from app.research.stats import mean_ci
+from app.research.stats import mean_ci, wilson
 
 DRAW_COLUMNS = ("faults", "payload_pct", "com_offset_mm", "leg_noise_counts", "disturbance",
                 "seed", "preset", "overrides")
@@ -46,6 +46,13 @@ def summary_markdown(name: str, rows: list[dict], total: int,
     lines = [f"# Campaign `{name}`: {len(rows)} of {total} runs", "",
              "Mean and 95 % confidence interval (Student's t) over the runs that finished; "
              "safe stops are counted, not averaged.", ""]
+    lines += ["## Safe stops", "", "| controller | runs | safe stops | rate [95 % CI, Wilson] |",
+              "|---|---|---|---|"]
+    for c, rs in groups.items():
+        stops = sum(r["outcome"] != "ok" for r in rs)
+        p, lo, hi = wilson(stops, len(rs))
+        lines.append(f"| {c} | {len(rs)} | {stops} | {p:.3f} [{lo:.3f}, {hi:.3f}] |")
+    lines.append("")
     for metric in METRIC_NAMES:
         lines += [f"## {metric}", "", "| controller | runs | safe stops | mean [95 % CI] |",
                   "|---|---|---|---|"]

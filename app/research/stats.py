@@ -54,3 +54,14 @@ def mean_ci(values) -> MeanCI:
         return MeanCI(m, m, m, 1)
     half = t975(n - 1) * float(v.std(ddof=1)) / math.sqrt(n)
     return MeanCI(m, m - half, m + half, n)
+
+
+def wilson(successes: int, n: int) -> tuple[float, float, float]:
+    """A proportion and its 95 % Wilson score interval (rate, low, high); NaNs for n = 0."""
+    if n == 0:
+        return math.nan, math.nan, math.nan
+    z = _Z975
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return p, max(0.0, centre - half), min(1.0, centre + half)
