@@ -1,13 +1,15 @@
 """A top-down minimap of the world for the panel: obstacles, goal, path, robot and scan.
 
 `render_minimap(background, spec, snap)` is pure numpy (an (H, W, 3) uint8 image,
-north up); `Minimap` shows it as a panel image and redraws it every
-`every` UI frames (at 30 Hz frames, 4 gives 7.5 Hz: above the lidar's 5 Hz).
+north up); `Minimap` shows it as a panel image and redraws it at most `rate_hz`
+times a second of wall time (8 Hz: above the lidar's 5 Hz, whatever the frame rate
+above that).
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -78,12 +80,12 @@ def render_minimap(background: np.ndarray, spec: WorldSpec, snap) -> np.ndarray:
 
 
 class Minimap:
-    """The panel image; `update(snap)` every frame redraws it every `every` frames."""
+    """The panel image; `update(snap)` every frame redraws it when `1 / rate_hz` has passed."""
 
-    def __init__(self, server, spec: WorldSpec, every: int = 4, order: float | None = None
-                 ) -> None:
-        self.every = every
-        self._n = 0
+    def __init__(self, server, spec: WorldSpec, rate_hz: float = 8.0,
+                 order: float | None = None) -> None:
+        self.period_s = 1.0 / rate_hz
+        self._last = -float("inf")
         self.set_world(spec)
         self.handle = server.gui.add_image(self.background, label="Map", format="png",
                                            order=order)
@@ -94,9 +96,10 @@ class Minimap:
         self.background = world_background(spec)
 
     def update(self, snap) -> None:
-        self._n += 1
-        if (self._n - 1) % self.every:
+        now = time.monotonic()
+        if now - self._last < self.period_s:
             return
+        self._last = now
         self.handle.image = render_minimap(self.background, self.spec, snap)
         self.updates += 1
 

@@ -195,7 +195,11 @@ def test_driver_view_follows_the_robot_with_the_scan_in_view(app, page):
     assert lidar_red > 30                                        # the lidar returns are seen
 
 
+@pytest.mark.realtime   # a wall-clock rate: its own step (2 busy cores slow the frames)
 def test_minimap_updates_at_5_hz_or_more(app, page):
+    app.send("start")
+    app.send("set_hand_target", offset=(0.012, 0.0))   # the robot moves: the map changes
+    time.sleep(1.0)
     n0, t0 = app.minimap.updates, time.monotonic()
     srcs = set()
     for _ in range(8):
@@ -205,6 +209,7 @@ def test_minimap_updates_at_5_hz_or_more(app, page):
         time.sleep(0.25)
     rate = (app.minimap.updates - n0) / (time.monotonic() - t0)
     print(f"minimap: {rate:.1f} updates/s")
+    app.send("release_hand")
     assert rate >= 5.0
     assert len(srcs - {None}) >= 3                               # the browser's image changes
 
