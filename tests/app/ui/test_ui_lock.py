@@ -199,6 +199,8 @@ def test_the_controllers_next_action_never_carries_a_refused_change(live):
         a.set(p.fb_gain, 2.0)                     # ... and A changes the gain
         state = watch.state()
         assert state["feedback_enabled"] is True and p.fb_on.value is True
+        a.set(app_button(app, "Clear faults"), True)   # the haptic preset varies in time
+        assert _wait(lambda: not any(app.engine.current[0].faulty))
     finally:
         b.close()
         c.close()
@@ -264,7 +266,8 @@ def test_a_second_browser_changes_nothing(live):
             assert watch.sent == [] and after == before
             # and this browser shows the controller's values again
             assert _wait(lambda: check.is_checked(), 30.0)
-            assert _wait(lambda: thumb.get_attribute("aria-valuenow") == "1", 30.0)
+            assert _wait(lambda: float(thumb.get_attribute("aria-valuenow"))
+                         == p.fb_gain.value, 30.0)
             box = page.get_by_role("combobox", name="Controller")
             assert _wait(lambda: box.input_value() == p.controller.value, 30.0)
             assert _wait(lambda: text.input_value() == p.scenario_path.value, 30.0)
