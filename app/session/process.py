@@ -33,7 +33,6 @@ import threading
 import time
 from dataclasses import dataclass
 from multiprocessing import shared_memory
-from pathlib import Path
 
 import numpy as np
 
@@ -110,42 +109,6 @@ def dispatch(engine, msg: dict, spec: EngineSpec):
     except (InputError, KeyError, TypeError, ValueError) as exc:
         engine.events.append(f"error: {cmd}: {exc}")
     return engine
-
-
-# What a user's scenario file can make its operator throw before the readers learn to refuse it
-# (an empty or truncated .npz, a zero period): refused here, never a dead engine.
-OPERATOR_FAILURES = (ArithmeticError, LookupError, ValueError, EOFError, OSError)
-PROBE_TICK_S = 1e-3   # the operator is asked for its wrench at 0 and at one tick [s]
-
-
-def check_scenario(path: str | Path) -> Path:
-    """Everything the engine's `load_scenario` builds from a file, built first in the calling
-    (UI) process: the scenario, its device description, world and operator, and the
-    operator's first two ticks. Returns the `Scenario`; raises `InputError`.
-
-    Only the device is left out (the engine keeps its own). Run before sending
-    `load_scenario`, so that a bad file is refused where the user typed it.
-    """
-    from app.session.build import description_of, make_operator
-    from app.session.scenario import load_scenario
-    from app.teleop.mapping import HandleMapping
-    from app.teleop.world_file import load_world
-
-    scenario = load_scenario(path)
-    description_of(scenario)
-    world = load_world(scenario.world)
-    mapping = HandleMapping(travel_x_m=scenario.travel, travel_y_m=scenario.travel,
-                            dead_zone=scenario.dead_zone, expo=scenario.expo)
-    try:
-        operator = make_operator(scenario, world, mapping, PROBE_TICK_S, 1.0)
-        if operator is not None:
-            zero = np.zeros(6)
-            for t in (0.0, PROBE_TICK_S):
-                operator.hand_wrench(t, zero, zero)
-    except OPERATOR_FAILURES as exc:
-        raise InputError(f"scenario {str(path)!r}: its [operator] cannot run "
-                         f"({type(exc).__name__}: {exc})") from None
-    return scenario
 
 
 class SnapshotChannel:

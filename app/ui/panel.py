@@ -217,7 +217,7 @@ class Panel:
     def _run_scenario(self, event) -> None:
         """Validated here, in the UI process: a bad file never reaches the engine."""
         from app.cli import INPUT_ERRORS
-        from app.session.process import check_scenario
+        from app.session.scenario_check import check_scenario
 
         if not self.app.lock.allowed(event.client_id):
             self.app.refuse(event.client)

@@ -17,7 +17,8 @@ import pytest
 
 from app.errors import InputError
 from app.session.priority import FIFO_PRIORITY, NICE, scheduling_policy
-from app.session.process import EngineProcess, EngineSpec, SnapshotChannel, check_scenario
+from app.session.process import EngineProcess, EngineSpec, SnapshotChannel
+from app.session.scenario_check import check_scenario
 
 
 def _may_run_realtime() -> bool:
