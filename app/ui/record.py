@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import io
+import threading
 import time
 
 import numpy as np
@@ -44,6 +45,7 @@ class Recorder:
         self.viser_bytes: bytes | None = None
         self.mcap = None
         self.mcap_bytes: bytes | None = None
+        self._lock = threading.Lock()   # frames (UI thread) against stop (a callback)
         self._last_wall = 0.0
 
     @property
@@ -60,19 +62,21 @@ class Recorder:
 
     def frame(self, snap) -> None:
         """After the scene update of a frame: advance the recording's clock, keep the row."""
-        if self.serializer is None:
-            return
-        now = time.perf_counter()
-        self.serializer.insert_sleep(now - self._last_wall)
-        self._last_wall = now
-        self.rows.append(csv_row(snap))
-        self.mcap.log(snap)
+        with self._lock:
+            if self.serializer is None:
+                return
+            now = time.perf_counter()
+            self.serializer.insert_sleep(now - self._last_wall)
+            self._last_wall = now
+            self.rows.append(csv_row(snap))
+            self.mcap.log(snap)
 
     def stop(self) -> None:
-        if self.serializer is not None:
-            self.viser_bytes = self.serializer.serialize()
-            self.serializer = None
-            self.mcap_bytes, self.mcap = self.mcap.close(), None
+        with self._lock:
+            if self.serializer is not None:
+                self.viser_bytes = self.serializer.serialize()
+                self.serializer = None
+                self.mcap_bytes, self.mcap = self.mcap.close(), None
 
     def csv_text(self) -> str:
         out = io.StringIO()
