@@ -30,7 +30,15 @@ def open_scenario_device(scenario: Scenario, desc: DeviceDescription) -> HapticD
         return SimulatedDevice(desc, seed=_seed(scenario), leg_noise_counts=d.leg_noise_counts)
     return open_device(d.backend, desc, seed=_seed(scenario), period=d.period,
                        actuators_port=d.actuators,
-                       ft_port=d.ft, baud=d.baud or DEFAULT_BAUD, calibration=d.calibration)
+                       ft_port=d.ft, baud=d.baud or DEFAULT_BAUD, calibration=d.calibration,
+                       **_bus_settings(d))
+
+
+def _bus_settings(d) -> dict:
+    """open_device's bus keywords of a hardware device choice (none for the simulation)."""
+    if d.backend == "sim":
+        return {}
+    return {"echo": d.echo, **dict(d.bus_gaps_ms)}
 
 
 def _seed(scenario: Scenario) -> int:

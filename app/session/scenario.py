@@ -3,7 +3,10 @@
     name = "thesis-teleop"
     [device]      backend = "sim" | "emulated" | "real"; file = "device.toml";
                   seed = 0; leg_noise_counts = 0; payload = "haptic" | "bare";
-                  actuators, ft, baud, calibration (real)
+                  actuators, ft, baud, calibration, echo = "auto" | "on" | "off" (real,
+                  emulated); period = 0.001 (sim)
+    [hardware]    write_gap_ms = 5; read_gap_ms = 10; turnaround_ms = 1 (the bus timing
+                  profile; defaults: the maker's manual; `hw doctor` suggests values)
     [controller]  name = "proposed"; preset = "simulation"; nominal = "identified";
                   [controller.overrides] k2 = ...
     [faults]      preset = "haptic" | file = "faults.toml"; start = 10.0; disturbance = false
@@ -50,6 +53,7 @@ from app.haptics.signals import (
     read_csv_channels,
 )
 from app.teleop.world_file import shipped_worlds
+from drivers.mightyzap import ECHO_MODES
 
 OPERATOR_TYPES = ("pilot", "profile", "replay", "none")
 BACKENDS = ("sim", "emulated", "real")
@@ -72,6 +76,8 @@ class DeviceChoice:
     calibration: str | None = None
     payload: str | None = None       # "haptic" | "bare"; None: the device file's
     period: float | None = None      # control period [s] (sim only); None: 1 ms
+    echo: str = "auto"               # RS-485 adapter echo (real, emulated)
+    bus_gaps_ms: tuple[tuple[str, float], ...] = ()  # [hardware] write/read gap, turnaround
 
 
 @dataclass(frozen=True)
@@ -143,6 +149,18 @@ def _path(table: Table, key: str, base: Path) -> str | None:
     return str(p if p.is_absolute() else base / p)
 
 
+BUS_GAP_KEYS = ("write_gap_ms", "read_gap_ms", "turnaround_ms")
+
+
+def _bus_gaps(doc: Table) -> tuple[tuple[str, float], ...]:
+    """The `[hardware]` bus timing profile [ms]; only the keys given (others: the manual's)."""
+    t = doc.table("hardware", {})
+    gaps = tuple((key, t.number(key, min=0.0, max=1000.0, unit="ms")) for key in BUS_GAP_KEYS
+                 if key in t)
+    t.finish()
+    return gaps
+
+
 def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
     out: dict = {"name": doc.string("name", "scenario"), "source": doc.source}
     doc.string("description", "")
@@ -157,7 +175,9 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
         calibration=_path(t, "calibration", base),
         payload=t.string("payload", None, choices=PAYLOADS),
         period=t.number("period", None, min=PERIOD_RANGE_S[0], max=PERIOD_RANGE_S[1],
-                        unit="s"))
+                        unit="s"),
+        echo=t.string("echo", "auto", choices=ECHO_MODES),
+        bus_gaps_ms=_bus_gaps(doc))
     if out["device"].period is not None and out["device"].backend != "sim":
         raise t.error("period", "only the simulated device takes a period; the hardware's "
                                 "rate follows its bus timing profile")

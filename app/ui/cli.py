@@ -21,7 +21,7 @@ import threading
 import time
 import webbrowser
 
-from app.devices.factory import add_device_options, calibration_warning
+from app.devices.factory import add_device_options, calibration_warning, device_options
 from app.errors import InputError
 
 DEFAULT_PORT = 8080
@@ -101,8 +101,7 @@ def run(args: argparse.Namespace) -> int:
     warning = calibration_warning(args.device, args.calibration)
     if warning:
         print(f"haptic-teleop: warning: {warning}")
-    options = (("actuators_port", args.actuators), ("ft_port", args.ft), ("baud", args.baud),
-               ("calibration", args.calibration)) if args.device != "sim" else ()
+    options = device_options(args)   # bus echo and gaps included
     if args.period is not None:
         from app.device import check_period
 

@@ -80,3 +80,25 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path):
         assert out.returncode == 2, out.stderr
         assert out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
     assert not (tmp_path / "o").exists()  # nothing written, nothing lost
+
+
+def test_device_echo_and_hardware_bus_profile(tmp_path):
+    """[device] echo and the [hardware] gaps reach open_device; a sim period too."""
+    from app.session.build import _bus_settings
+
+    f = tmp_path / "bus.toml"
+    f.write_text('[device]\nbackend = "emulated"\necho = "on"\n'
+                 '[hardware]\nwrite_gap_ms = 4\nturnaround_ms = 0.5\n')
+    d = load_scenario(f).device
+    assert _bus_settings(d) == {"echo": "on", "write_gap_ms": 4.0, "turnaround_ms": 0.5}
+    f.write_text('[device]\nperiod = 0.0002\n')
+    d = load_scenario(f).device
+    assert d.period == 0.0002 and _bus_settings(d) == {}
+    for bad, key in (('[device]\necho = "maybe"\n', "device.echo"),
+                     ('[hardware]\nread_gap_ms = -1\n', "hardware.read_gap_ms"),
+                     ('[hardware]\ngap = 1\n', "hardware.gap"),
+                     ('[device]\nbackend = "emulated"\nperiod = 0.001\n', "device.period"),
+                     ('[device]\nperiod = 0.5\n', "device.period")):
+        f.write_text(bad)
+        with pytest.raises(InputError, match=re.escape(key)):
+            load_scenario(f)
