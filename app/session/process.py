@@ -279,13 +279,13 @@ class EngineProcess:
         self.timeout_s = timeout_s
         self.deaths: list[str] = []
         self._starts = 0                 # processes started; at most one death each
-        self._open = False
+        self._open = self._reading = False
         self._lock = threading.Lock()    # the frame thread reads while a restart swaps
         self._start()
 
     def _start(self) -> None:
-        """Spawn and wait for the first snapshot; the frame thread keeps reading meanwhile
-        (nothing), so the swap to the new process happens under the lock at the end."""
+        """Spawn and wait for the first snapshot. Meanwhile `latest()` reads nothing (the
+        frame thread must not take the first snapshot, which becomes `current`)."""
         ctx = mp.get_context("spawn")
         channel, commands = SnapshotChannel(), ctx.Queue()
         stop, ready = ctx.Event(), ctx.Event()
@@ -296,21 +296,22 @@ class EngineProcess:
             self._starts += 1
             self.process, self.channel, self.commands, self._stop = (process, channel,
                                                                      commands, stop)
-            self._open, self._last_word = True, None
+            self._open, self._reading, self._last_word = True, False, None
         end = time.monotonic() + self.timeout_s
         while not ready.wait(0.05):
             if not process.is_alive() or time.monotonic() > end:
-                self.latest()   # its last word, if any
-                why = self._last_word or (f"exit code {process.exitcode}"
-                                          if not process.is_alive() else "timed out")
+                last = channel.read()   # its last word, if any
+                why = (last[1] if isinstance(last, tuple) and last[0] == "died"
+                       else f"exit code {process.exitcode}" if not process.is_alive()
+                       else "timed out")
                 self._close()
                 raise RuntimeError(f"engine process did not start ({why})")
-        with self._lock:
-            first = self.channel.read()
+        first = channel.read()
         if isinstance(first, tuple) and first[0] == "error":
             self._close()
             raise InputError(first[1])
         self.current = first
+        self._reading = True
 
     def send(self, cmd: str, **args) -> None:
         with self._lock:
@@ -319,7 +320,7 @@ class EngineProcess:
 
     def latest(self):
         with self._lock:
-            got = self.channel.read() if self._open else None
+            got = self.channel.read() if self._open and self._reading else None
         if isinstance(got, tuple) and got[0] == "died":
             self._last_word = got[1]
             return None
