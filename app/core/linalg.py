@@ -45,23 +45,25 @@ def _eliminate(work: np.ndarray, x: np.ndarray) -> None:
 @kernel
 def solve(a: np.ndarray, b: np.ndarray, x: np.ndarray, work: np.ndarray) -> None:
     """x = a^-1 b for a square a (n, n) and b (n,); work: (n, n + 1) scratch."""
-    n = b.shape[0]
-    for i in range(n):
-        for j in range(n):
-            work[i, j] = a[i, j]
-        work[i, n] = b[i]
+    _augment(a, b, work, False)
     _eliminate(work, x)
 
 
 @kernel
 def solve_transposed(a: np.ndarray, b: np.ndarray, x: np.ndarray, work: np.ndarray) -> None:
     """x = a^-T b (the leg forces tau = J^-T F) without forming a.T."""
+    _augment(a, b, work, True)
+    _eliminate(work, x)
+
+
+@kernel
+def _augment(a: np.ndarray, b: np.ndarray, work: np.ndarray, transposed: bool) -> None:
+    """work = [a | b], or [a^T | b]."""
     n = b.shape[0]
     for i in range(n):
         for j in range(n):
-            work[i, j] = a[j, i]
+            work[i, j] = a[j, i] if transposed else a[i, j]
         work[i, n] = b[i]
-    _eliminate(work, x)
 
 
 @kernel
