@@ -55,9 +55,10 @@ class Recorder:
     def start(self) -> None:
         from app.session.mcap_recording import McapBuffer
 
-        self.serializer = self.server.get_scene_serializer()
-        self.rows, self.viser_bytes = [], None
-        self.mcap, self.mcap_bytes = McapBuffer(self.handle_height), None
+        with self._lock:
+            self.serializer = self.server.get_scene_serializer()
+            self.rows, self.viser_bytes = [], None
+            self.mcap, self.mcap_bytes = McapBuffer(self.handle_height), None
         self._last_wall = time.perf_counter()
 
     def frame(self, snap) -> None:

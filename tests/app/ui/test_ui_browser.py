@@ -214,6 +214,23 @@ def test_minimap_updates_at_5_hz_or_more(app, page):
     assert len(srcs - {None}) >= 3                               # the browser's image changes
 
 
+def download(page, button: str, filename: str) -> bytes:
+    """Click a download button and read the file the browser got: viser hands the page a
+    blob link (`<a download=...>`), which Playwright does not report as a download."""
+    import base64
+
+    page.get_by_role("button", name=button).click()
+    selector = f'a[download="{filename}"]'
+    page.wait_for_selector(selector, state="attached", timeout=60000)
+    data = page.evaluate("""async (sel) => { const links = document.querySelectorAll(sel);
+        const buf = await (await fetch(links[links.length - 1].href)).arrayBuffer();
+        const u = new Uint8Array(buf); let s = '';
+        for (let i = 0; i < u.length; i += 0x8000)
+            s += String.fromCharCode.apply(null, u.subarray(i, i + 0x8000));
+        return btoa(s); }""", selector)
+    return base64.b64decode(data)
+
+
 def test_record_downloads_load(app, page, tmp_path_factory):
     import csv
     import struct
@@ -231,26 +248,23 @@ def test_record_downloads_load(app, page, tmp_path_factory):
     page.get_by_role("button", name="Stop recording").click()
     wait_for(lambda: app.recorder.viser_bytes is not None)
     folder = tmp_path_factory.mktemp("downloads")
-    with page.expect_download() as got:
-        page.get_by_role("button", name="Download .viser").click()
     viser_file = folder / "session.viser"
-    got.value.save_as(viser_file)
-    raw = zstandard.ZstdDecompressor().decompressobj().decompress(viser_file.read_bytes())
+    viser_file.write_bytes(download(page, "Download .viser", "session.viser"))
+    # viser's format: [u64 size][zstd([u64 n][msgpack (n bytes)][binary buffers])]
+    data = viser_file.read_bytes()
+    (size,) = struct.unpack_from("<Q", data)
+    raw = zstandard.ZstdDecompressor().decompress(data[8:], max_output_size=size)
     (n,) = struct.unpack_from("<Q", raw)
     recording = msgspec.msgpack.decode(raw[8:8 + n])
     assert recording["durationSeconds"] > 1.0 and len(recording["messages"]) > 30
-    with page.expect_download() as got:
-        page.get_by_role("button", name="Download CSV").click()
     csv_file = folder / "session.csv"
-    got.value.save_as(csv_file)
+    csv_file.write_bytes(download(page, "Download CSV", "session.csv"))
     rows = list(csv.reader(csv_file.open()))
     assert rows[0] == list(COLUMNS) and len(rows) > 30
     t = [float(r[0]) for r in rows[1:]]
     assert t == sorted(t) and t[-1] > t[0]
-    with page.expect_download() as got:
-        page.get_by_role("button", name="Download MCAP").click()
     mcap_file = folder / "session.mcap"
-    got.value.save_as(mcap_file)
+    mcap_file.write_bytes(download(page, "Download MCAP", "session.mcap"))
     with mcap_file.open("rb") as f:
         summary = make_reader(f).get_summary()
     assert {"/scan", "/tf", "/robot/pose", "/device/pose"} <= {
