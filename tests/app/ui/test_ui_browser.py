@@ -276,8 +276,9 @@ def test_record_downloads_load(app, page, tmp_path_factory):
 def test_second_browser_sees_the_same_robot_and_cannot_drive(app, page, browser):
     from app.ui.scene import WORLD_SCALE
 
-    page.get_by_role("button", name="Pause").click()
-    wait_for(lambda: snap(app).state == "paused")
+    app.send("pause")     # a robot at rest: both browsers must show the same pose
+    wait_for(lambda: snap(app).state != "running")
+    held = snap(app).state
     other = browser.new_page()
     other.set_default_timeout(60000)
     other.goto(f"http://127.0.0.1:{app.port}/?fixedDpr=1")
@@ -291,10 +292,11 @@ def test_second_browser_sees_the_same_robot_and_cannot_drive(app, page, browser)
     want = np.array(snap(app).robot_pose[:2]) * WORLD_SCALE
     wait_for(lambda: np.allclose(robot_xy(other), want, atol=1e-4))
     assert np.allclose(robot_xy(page), robot_xy(other), atol=1e-4)
-    other.get_by_role("button", name="Start", exact=True).click()
+    pose = snap(app).robot_pose
+    other.get_by_role("button", name="Reset").click()            # would put it back at start
     other.get_by_text("Not in control").first.wait_for(timeout=20000)
     time.sleep(0.5)
-    assert snap(app).state == "paused"                           # nothing moved
+    assert snap(app).state == held and snap(app).robot_pose == pose   # refused
     other.close()
 
 
