@@ -204,7 +204,8 @@ def test_minimap_updates_at_5_hz_or_more(app, page):
     srcs = set()
     for _ in range(8):
         srcs.add(page.evaluate("""() => { for (const img of document.querySelectorAll('img'))
-            if (img.src.startsWith('blob:') || img.src.startsWith('data:')) return img.src;
+            if (img.src.startsWith('blob:') || img.src.startsWith('data:image/png'))
+                return img.src;   // the map (viser's own logo is an SVG)
             return null; }"""))
         time.sleep(0.25)
     rate = (app.minimap.updates - n0) / (time.monotonic() - t0)
