@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from app.core.jit import kernel
 from app.errors import InputError
 from sim.lidar import LaserScan
 
@@ -113,33 +114,51 @@ class FeedbackRenderer:
             return _ZERO.copy()
         cfg = self.config
         x, y, yaw = robot_pose
-        r0, d0 = cfg.robot_radius_m, cfg.influence_distance_m
-        # Points as complex numbers: one subtraction and one rotation to the robot frame.
-        z = (pts - complex(x, y)) * complex(math.cos(yaw), -math.sin(yaw))
-        dist = np.abs(z)
-        active = dist < r0 + d0                 # rho < d0
-        z = z[active]
-        if not len(z):
-            return _ZERO.copy()
-        dist = dist[active]
-        w = np.minimum((r0 + d0 - dist) * (1.0 / d0), 1.0)
-        f = -cfg.spring_gain_n * complex(np.dot(w / dist, z))     # -k sum w_i u_i
-        mag = abs(f)
-        if mag > cfg.spring_max_n:
-            f *= cfg.spring_max_n / mag
-        fx, fy = f.real, f.imag
+        out = np.empty(2)
+        _force(pts, float(x), float(y), float(yaw), cfg.robot_radius_m,
+               cfg.influence_distance_m, cfg.spring_gain_n, cfg.spring_max_n,
+               float(robot_velocity[0]), cfg.ttc_max_n, cfg.ttc_max_s, cfg.ttc_hard_s,
+               cfg.max_force_n, out)
+        return out
 
-        v = float(robot_velocity[0])
-        if v != 0.0 and cfg.ttc_max_n > 0:
-            # 1 / tau_i = (v u_x,i) / max(rho_i, 0); the largest is the nearest collision.
-            rho = np.maximum(dist - r0, 1e-12)
-            inv_tau = float(np.max((v * z.real) / (dist * rho)))
-            if inv_tau > 0.0:
-                urgency = (cfg.ttc_max_s - 1.0 / inv_tau) / (cfg.ttc_max_s - cfg.ttc_hard_s)
-                if urgency > 0.0:
-                    fx -= math.copysign(cfg.ttc_max_n * min(urgency, 1.0), v)
 
-        mag = math.hypot(fx, fy)
-        if mag > cfg.max_force_n:
-            fx, fy = fx * cfg.max_force_n / mag, fy * cfg.max_force_n / mag
-        return np.array([fx, fy])
+@kernel
+def _force(pts: np.ndarray, x: float, y: float, yaw: float, r0: float, d0: float,
+           k: float, spring_max: float, v: float, ttc_max_n: float, ttc_max_s: float,
+           ttc_hard_s: float, max_force: float, out: np.ndarray) -> None:
+    """The feedback force into out (fx, fy) [N]: the spring term -k sum w_i u_i over the
+    returns within r0 + d0 (w_i = min((r0 + d0 - |z_i|) / d0, 1)), capped at spring_max;
+    the time-to-collision term from the nearest collision 1 / tau_i = v u_x,i / rho_i at
+    speed v; the total capped at max_force. Points are complex world x + iy [m]; one
+    subtraction and one rotation take them to the robot frame (compiled: 1 kHz-cheap)."""
+    turn = complex(math.cos(yaw), -math.sin(yaw))
+    centre = complex(x, y)
+    total = 0j
+    inv_tau = -math.inf
+    found = False
+    for i in range(pts.shape[0]):
+        z = (pts[i] - centre) * turn
+        dist = abs(z)
+        if not dist < r0 + d0:
+            continue
+        found = True
+        w = min((r0 + d0 - dist) * (1.0 / d0), 1.0)
+        total += (w / dist) * z
+        rho = max(dist - r0, 1e-12)
+        inv_tau = max(inv_tau, (v * z.real) / (dist * rho))
+    out[0], out[1] = 0.0, 0.0
+    if not found:
+        return
+    f = -k * total
+    mag = abs(f)
+    if mag > spring_max:
+        f *= spring_max / mag
+    fx, fy = f.real, f.imag
+    if v != 0.0 and ttc_max_n > 0 and inv_tau > 0.0:
+        urgency = (ttc_max_s - 1.0 / inv_tau) / (ttc_max_s - ttc_hard_s)
+        if urgency > 0.0:
+            fx -= math.copysign(ttc_max_n * min(urgency, 1.0), v)
+    mag = math.hypot(fx, fy)
+    if mag > max_force:
+        fx, fy = fx * max_force / mag, fy * max_force / mag
+    out[0], out[1] = fx, fy

@@ -104,8 +104,13 @@ def _lookahead_point(path: np.ndarray, seg: int, p: np.ndarray, dist: float) -> 
     return path[-1]
 
 
-def _scan_points_robot(scan: LaserScan, scan_pose, robot_pose) -> np.ndarray:
-    """Returns (n, 2) of a scan in the current robot frame [m]; too close = at range_min."""
+def _scan_points_world(scan: LaserScan, scan_pose) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) [m] of a scan's returns in the world frame; too close = at range_min. The
+    last scan's are kept: the lidar turns at 5 Hz, the pilot looks at 100 Hz."""
+    key = (scan, tuple(scan_pose))
+    if _world_points[0] is not None and _world_points[0][0] is scan \
+            and _world_points[0][1] == key[1]:
+        return _world_points[1]
     r = np.where(np.asarray(scan.ranges) == -np.inf, scan.range_min, scan.ranges)
     ok = np.isfinite(r)
     ox, oy, oyaw = scan.sensor_offset
@@ -113,8 +118,19 @@ def _scan_points_robot(scan: LaserScan, scan_pose, robot_pose) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     sx, sy = x + c * ox - s * oy, y + s * ox + c * oy
     a = scan.angles[ok] + yaw + oyaw
-    wx = sx + r[ok] * np.cos(a) - robot_pose[0]
-    wy = sy + r[ok] * np.sin(a) - robot_pose[1]
+    points = (sx + r[ok] * np.cos(a), sy + r[ok] * np.sin(a))
+    _world_points[:] = [key, points]
+    return points
+
+
+_world_points: list = [None, None]
+
+
+def _scan_points_robot(scan: LaserScan, scan_pose, robot_pose) -> np.ndarray:
+    """Returns (n, 2) of a scan in the current robot frame [m]; too close = at range_min."""
+    px, py = _scan_points_world(scan, scan_pose)
+    wx = px - robot_pose[0]
+    wy = py - robot_pose[1]
     c, s = math.cos(robot_pose[2]), math.sin(robot_pose[2])
     return np.stack([c * wx + s * wy, c * wy - s * wx], axis=1)
 
