@@ -38,8 +38,9 @@ from app.haptics.table9 import Table9Settings, operator
 
 ROOT = Path(__file__).resolve().parents[1]
 # The pure-Python tick of `run_tracking` (commit a20570e) cost this many mj_steps of the
-# same machine and run: 86 us against 12.4 us, measured interleaved as here.
-TICK_BEFORE_IN_MJ_STEPS = 6.9
+# same machine: 109-128 us against 12.4-12.8 us (median of 5 runs of 1 s, each beside 1000
+# mj_steps on a copy of its data), measured on 2026-12-15 before the change.
+TICK_BEFORE_IN_MJ_STEPS = 8.6
 TABLE2_CONTROLLERS = 5
 TABLE2_SECONDS = 20.0
 
