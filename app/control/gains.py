@@ -46,6 +46,11 @@ from app.config import Table
 from app.control.observers import eso1_hurwitz_problem
 from app.errors import HapticTeleopError, InputError
 
+# Ranges of a gain override: the thesis's gains span 0.005 (mu) to 2000 (k2); beyond 1e6
+# the products in the control law overflow the leg-force range long before anything runs.
+MAX_GAIN = 1e6
+MAX_EXPONENT_TERM = 999   # l, h, p, q: odd integers such as 27/19
+
 
 class GainsError(HapticTeleopError, ValueError):
     """A gain outside the range its equation needs."""
@@ -190,9 +195,9 @@ def parse_controller_table(table: Table, known_names: tuple[str, ...]) -> Contro
         if key not in GAIN_NAMES:
             raise overrides.error(key, f"unknown gain; known: {', '.join(GAIN_NAMES)}")
         if key in ("l", "h", "p", "q"):
-            changes[key] = overrides.integer(key, min=1)
+            changes[key] = overrides.integer(key, min=1, max=MAX_EXPONENT_TERM)
         else:
-            changes[key] = overrides.number(key, positive=True)
+            changes[key] = overrides.number(key, positive=True, max=MAX_GAIN)
     overrides.finish()
     table.finish()
     try:

@@ -27,14 +27,17 @@ def register(sub) -> None:
 
 
 def cmd_identify(args) -> int:
+    from app.config import MAX_DURATION_S, MAX_SEED
     from app.device_file import DeviceDescription
     from app.devices.factory import device_from_args
     from app.kinematics import StewartGeometry
     from app.research.identify import SETTLE_S, IdentifyError, fit, record
 
-    if not args.duration > 2 * SETTLE_S:
-        raise InputError(f"--duration must be > {2 * SETTLE_S:g} s (the first {SETTLE_S:g} s "
-                         f"settle), got {args.duration:g}")
+    if not 2 * SETTLE_S < args.duration <= MAX_DURATION_S:  # NaN fails too
+        raise InputError(f"--duration must be in ({2 * SETTLE_S:g}, {MAX_DURATION_S:g}] s (the "
+                         f"first {SETTLE_S:g} s settle), got {args.duration:g}")
+    if not 0 <= args.seed <= MAX_SEED:
+        raise InputError(f"--seed: must be an integer in [0, {MAX_SEED}], got {args.seed}")
     if args.encoder_noise < 0:
         raise InputError(f"--encoder-noise must be >= 0 counts, got {args.encoder_noise:g}")
     out = Path(args.out)

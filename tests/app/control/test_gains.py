@@ -44,6 +44,9 @@ def test_controller_table():
      "controller.overrides.k2: expected a number"),
     ({"name": "proposed", "overrides": {"epsilon": 2.0}}, "epsilon: the NRL needs 0 < epsilon < 1"),
     ({"name": "proposed", "colour": "red"}, "controller.colour: unknown key"),
+    ({"name": "proposed", "overrides": {"k2": 1e300}}, "controller.overrides.k2: must be in"),
+    ({"name": "proposed", "overrides": {"l": 10**30}},
+     "controller.overrides.l: must be an integer in"),
 ])
 def test_controller_table_errors(data, message):
     with pytest.raises(InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
