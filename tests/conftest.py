@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -17,6 +19,16 @@ def desc() -> DeviceDescription:
 @pytest.fixture(scope="session")
 def geometry(desc) -> StewartGeometry:
     return StewartGeometry.from_description(desc)
+
+
+def wait_for(predicate, timeout: float = 5.0, poll: float = 0.02) -> bool:
+    """Poll `predicate` until it is true (True) or `timeout` [s] passes (False)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(poll)
+    return False
 
 
 def thesis_trajectory(t: float) -> np.ndarray:

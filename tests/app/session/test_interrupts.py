@@ -22,6 +22,7 @@ import pytest
 
 from app.session.recording import COLUMNS, read_timeseries
 from app.session.viser_recording import MAX_FRAMES
+from tests.conftest import wait_for
 
 ROOT = Path(__file__).resolve().parents[3]
 STARTUP_S = 180.0  # generous bounds for a loaded CI machine; a healthy run takes seconds
@@ -62,15 +63,6 @@ def alive(pid: int) -> bool:
     except OSError:
         return False
     return state != "Z"
-
-
-def wait_for(predicate, timeout: float) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def start(argv: list[str], cwd: Path) -> subprocess.Popen:

@@ -9,7 +9,6 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 from multiprocessing import Event, Queue
 
 import numpy as np
@@ -19,19 +18,11 @@ from app.errors import InputError
 from app.session.priority import FIFO_PRIORITY, NICE, scheduling_policy
 from app.session.process import EngineProcess, EngineSpec, SnapshotChannel
 from app.session.scenario_check import check_scenario
+from tests.conftest import wait_for
 
 
 def _may_run_realtime() -> bool:
     return os.geteuid() == 0 or resource.getrlimit(resource.RLIMIT_RTPRIO)[0] >= FIFO_PRIORITY
-
-
-def _wait(predicate, timeout=5.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +33,7 @@ def proc():
 
 
 def test_engine_process_reports_its_scheduling_policy(proc):
-    assert _wait(lambda: proc.latest() is not None)
+    assert wait_for(lambda: proc.latest() is not None)
     reported = proc.current[1]["scheduling"]
     assert reported == scheduling_policy(proc.process.pid)   # what the kernel says
     if _may_run_realtime():
@@ -82,14 +73,14 @@ def test_killed_engine_is_reported_and_restarts():
     try:
         assert p.death is None
         os.kill(p.process.pid, signal.SIGKILL)
-        assert _wait(lambda: not p.alive)
+        assert wait_for(lambda: not p.alive)
         assert p.note_death() == "killed by SIGKILL"
         assert p.note_death() == "killed by SIGKILL" and len(p.deaths) == 1   # counted once
         p.send("start")                               # to a dead engine: dropped, no error
         p.restart()
         assert p.alive and p.death is None
         p.send("start")
-        assert _wait(lambda: p.latest() is not None and p.current[0].state == "running")
+        assert wait_for(lambda: p.latest() is not None and p.current[0].state == "running")
     finally:
         p.shutdown()
     assert p.death is None and p.deaths == ["killed by SIGKILL"]   # a shutdown is no death
@@ -183,7 +174,7 @@ def test_an_engine_whose_ui_is_killed_stops_by_itself():
         assert not _gone(pid)
         ui.kill()
         ui.wait()
-        assert _wait(lambda: _gone(pid), 10.0)
+        assert wait_for(lambda: _gone(pid), 10.0)
     finally:
         if ui.poll() is None:
             ui.kill()

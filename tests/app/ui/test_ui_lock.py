@@ -25,6 +25,7 @@ from websockets.sync.client import connect
 
 from app.session.process import EngineProcess, EngineSpec
 from app.ui.app import UiApp
+from tests.conftest import wait_for
 
 CAMERA = {"type": "ViewerCameraMessage", "wxyz": [1.0, 0.0, 0.0, 0.0],
           "position": [0.0, -2.0, 1.5], "fov": 1.0, "near": 0.01, "far": 100.0,
@@ -76,15 +77,6 @@ class WsClient:
         self.ws.close()
 
 
-def _wait(predicate, timeout=5.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
-
-
 def other_value(handle):
     """A valid value different from the widget's."""
     v = handle.value
@@ -118,7 +110,7 @@ def live():
     app = UiApp(engine, port=0)
     a = WsClient(app.port, register=True)
     try:
-        assert _wait(lambda: app.lock.owner is not None)
+        assert wait_for(lambda: app.lock.owner is not None)
         yield app, a, EngineWatch(app)
     finally:
         a.close()
@@ -153,7 +145,7 @@ def test_raw_websocket_changes_to_every_widget_are_put_back(live, register):
     intruder = WsClient(app.port, register=register)
     try:
         if register:
-            assert _wait(lambda: len(app.server.get_clients()) == 2)
+            assert wait_for(lambda: len(app.server.get_clients()) == 2)
         watch.sent.clear()
         for h in handles:
             intruder.set(h, other_value(h))
@@ -163,7 +155,7 @@ def test_raw_websocket_changes_to_every_widget_are_put_back(live, register):
         after = watch.state()
         assert {h._impl.uuid: h.value for h in handles} == values       # server side
         assert {h._impl.uuid: app.gate.value(h) for h in handles} == values
-        assert _wait(lambda: all(intruder.values.get(u) == v for u, v in values.items()))
+        assert wait_for(lambda: all(intruder.values.get(u) == v for u, v in values.items()))
         assert watch.sent == []                                           # nothing sent
         assert after == before                                            # engine unchanged
         assert not app.recorder.recording
@@ -178,7 +170,7 @@ def test_the_controllers_next_action_never_carries_a_refused_change(live):
     b = WsClient(app.port, register=True)
     c = WsClient(app.port, register=False)
     try:
-        assert _wait(lambda: len(app.server.get_clients()) == 2)
+        assert wait_for(lambda: len(app.server.get_clients()) == 2)
         before = watch.state()
         b.set(h.push, True)                       # B ticks Hold push ...
         time.sleep(0.1)
@@ -200,7 +192,7 @@ def test_the_controllers_next_action_never_carries_a_refused_change(live):
         state = watch.state()
         assert state["feedback_enabled"] is True and p.fb_on.value is True
         a.set(app_button(app, "Clear faults"), True)   # the haptic preset varies in time
-        assert _wait(lambda: not any(app.engine.current[0].faulty))
+        assert wait_for(lambda: not any(app.engine.current[0].faulty))
     finally:
         b.close()
         c.close()
@@ -234,7 +226,7 @@ def test_a_second_browser_changes_nothing(live):
             # while the status lines above it change height)
             page.add_style_tag(content="canvas { display: none !important; }")
             page.set_viewport_size({"width": 1280, "height": 2000})
-            assert _wait(lambda: len(app.server.get_clients()) == 2, 30.0)
+            assert wait_for(lambda: len(app.server.get_clients()) == 2, 30.0)
             before = watch.state()
             handles = app.gate.handles()
             values = {x._impl.uuid: x.value for x in handles}
@@ -265,11 +257,11 @@ def test_a_second_browser_changes_nothing(live):
             assert {x._impl.uuid: x.value for x in handles} == values
             assert watch.sent == [] and after == before
             # and this browser shows the controller's values again
-            assert _wait(lambda: check.is_checked(), 30.0)
-            assert _wait(lambda: float(thumb.get_attribute("aria-valuenow"))
+            assert wait_for(lambda: check.is_checked(), 30.0)
+            assert wait_for(lambda: float(thumb.get_attribute("aria-valuenow"))
                          == p.fb_gain.value, 30.0)
             box = page.get_by_role("combobox", name="Controller")
-            assert _wait(lambda: box.input_value() == p.controller.value, 30.0)
-            assert _wait(lambda: text.input_value() == p.scenario_path.value, 30.0)
+            assert wait_for(lambda: box.input_value() == p.controller.value, 30.0)
+            assert wait_for(lambda: text.input_value() == p.scenario_path.value, 30.0)
         finally:
             ctx.close()

@@ -15,6 +15,7 @@ from app.ui.control import ControlLock
 from app.ui.hand import HAND_GAIN, target_from_drag
 from app.ui.panel import check_scenario_path, faulty_text
 from app.ui.record import COLUMNS, csv_row
+from tests.conftest import wait_for
 
 
 @pytest.fixture(scope="module")
@@ -240,7 +241,7 @@ def test_killing_the_engine_under_the_ui_then_restarting_it():
         while app.engine_down is None and time.monotonic() < end:
             time.sleep(0.02)
         assert app.engine_down == "died: killed by SIGKILL"
-        assert _wait_for(lambda: "engine process died: killed by SIGKILL"
+        assert wait_for(lambda: "engine process died: killed by SIGKILL"
                          in app.panel.status.content)
         assert app.panel.restart.visible
         assert _get(f"http://127.0.0.1:{app.port}/") == 200        # still serving
@@ -249,21 +250,12 @@ def test_killing_the_engine_under_the_ui_then_restarting_it():
         assert app.engine.alive and app.engine.process.pid != pid
         assert app.engine_down is None and app.engine.deaths == ["killed by SIGKILL"]
         app.send("start")
-        assert _wait_for(lambda: app.engine.current[0].state == "running")
-        assert _wait_for(lambda: "**Status:** running" in app.panel.status.content)
+        assert wait_for(lambda: app.engine.current[0].state == "running")
+        assert wait_for(lambda: "**Status:** running" in app.panel.status.content)
         assert not app.panel.restart.visible
         assert app.engine.current[0].feedback_enabled     # the widgets' settings, resent
     finally:
         app.close()
-
-
-def _wait_for(predicate, timeout=5.0) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
 
 
 def _engine_child(ui_pid: int) -> int:
