@@ -1,4 +1,9 @@
-"""Shared fixtures. MuJoCo warnings fail a test: `MujocoDevice.step` raises on any."""
+"""Shared fixtures. MuJoCo warnings fail a test: `MujocoDevice.step` raises on any.
+
+Hypothesis has no deadline here: the first example of a test that reaches the
+compiled control core may compile it (seconds, once per clean checkout), and a
+wall-clock deadline would fail it by luck.
+"""
 
 from __future__ import annotations
 
@@ -6,9 +11,13 @@ import time
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from app.device_file import DeviceDescription
 from app.kinematics import StewartGeometry
+
+settings.register_profile("no-deadline", deadline=None)
+settings.load_profile("no-deadline")
 
 
 @pytest.fixture(scope="session")
