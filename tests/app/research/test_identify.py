@@ -78,8 +78,11 @@ def test_bad_model_file_names_the_key(tmp_path):
 
 
 def test_identify_bad_duration_exits_2(tmp_path, capsys):
-    assert main(["identify", "--out", str(tmp_path / "m.toml"), "--duration", "1"]) == 2
-    assert "--duration must be > 3 s" in capsys.readouterr().err
+    for bad in ("1", "1e9", "nan"):
+        assert main(["identify", "--out", str(tmp_path / "m.toml"), "--duration", bad]) == 2
+        assert "--duration must be in (3, 3600] s" in capsys.readouterr().err
+    assert main(["identify", "--out", str(tmp_path / "m.toml"), "--seed", "-1"]) == 2
+    assert "--seed: must be an integer in [0, " in capsys.readouterr().err
     assert not (tmp_path / "m.toml").exists()
 
 
