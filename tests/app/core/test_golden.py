@@ -12,7 +12,9 @@ the pose, the reference and s. The two implementations differ only in rounding
 with FMA on this CPU; the kernels sum left to right), and the observers amplify
 a last-bit difference: x3_hat is a difference of terms about 1e5 times larger
 than itself. Over 2 s of closed loop that reaches 2.3e-9 of the range of tau,
-x2_hat and x3_hat, so those get TOL = 3e-9.
+x2_hat and x3_hat here, so those get TOL = 1e-8 (a machine whose libm rounds a
+sine differently moves them by the same order; a wrong formula moves them by
+1e-3 or more).
 
 Named difference: f_d. The pure-Python haptic loop added f_d's leg forces before
 the faults, so the faulty actuators scaled it; the core adds them after the
@@ -31,8 +33,8 @@ import numpy as np
 import pytest
 
 DATA = Path(__file__).resolve().parents[2] / "data"
-TOL = {"pose": 1e-9, "ref": 1e-9, "s": 1e-9, "tau": 3e-9, "tau_applied": 3e-9, "x2": 3e-9,
-       "x3": 3e-9}
+TOL = {"pose": 1e-9, "ref": 1e-9, "s": 1e-9, "tau": 1e-8, "tau_applied": 1e-8, "x2": 1e-8,
+       "x3": 1e-8}
 
 
 def _recorder():
