@@ -5,7 +5,7 @@
     EngineProcess.latest()  <-- shared memory --  snapshot + timing, ~30 Hz
 
 Why a process: in one process the GIL lets viser's setters push the 1 kHz
-loop's period p99 to about 5 ms (notes/viser-ui-and-browser-tests.md §12).
+loop's period p99 to about 5 ms (docs/ui.md).
 The snapshot channel is a seqlock over `multiprocessing.shared_memory`: the
 writer never blocks on a slow reader (latest wins), the reader retries a torn
 read. The simulated device is paced to absolute deadlines (sleep, then a short

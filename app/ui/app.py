@@ -2,7 +2,7 @@
 
 A frame thread reads the engine process's newest snapshot at `frame_hz` and
 writes it to the scene, the gizmo, the status lines and the plots in one
-`server.atomic()` block, then flushes (notes §3: 1 ms instead of ~13 ms to
+`server.atomic()` block, then flushes (docs/ui.md: 1.3 ms instead of ~13 ms to
 the client). Widgets and the gizmo send commands to the engine; the UI holds
 no control logic.
 

@@ -1,7 +1,7 @@
 """Live plots (uPlot) over the last `WINDOW_S` seconds of snapshots.
 
 Each plot is re-sent whole on every frame (uPlot has no append); at 30 Hz and
-300 points a frame costs about 0.1 ms per plot (notes §7).
+300 points a frame costs about 0.1 ms per plot (docs/ui.md).
 """
 
 from __future__ import annotations

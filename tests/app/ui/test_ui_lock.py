@@ -39,7 +39,7 @@ ENGINE_FIELDS = ("state", "controller", "gains_preset", "feedback_enabled", "rho
 
 
 class WsClient:
-    """viser's wire protocol from Python (notes: a camera message registers the client)."""
+    """viser's wire protocol from Python (a camera message registers the client)."""
 
     def __init__(self, port: int, register: bool) -> None:
         self.ws = connect(f"ws://127.0.0.1:{port}", close_timeout=1, max_size=None,
