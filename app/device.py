@@ -21,6 +21,8 @@ from app.errors import InputError
 
 DEFAULT_PERIOD_S = 0.001              # the thesis's 1 kHz haptic loop
 PERIOD_RANGE_S = (0.0001, 0.005)      # 10 kHz .. 200 Hz: the observers need dt <= mu
+PERIOD_SIM_ONLY = ("only the simulated device takes a period; the hardware's rate follows "
+                   "its bus timing profile")
 
 
 def check_period(period: float, where: str = "device period") -> float:

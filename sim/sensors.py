@@ -37,23 +37,10 @@ class LegEncoder:
     def _noise_row(self) -> np.ndarray:
         return self._noise.next() if self.noise_counts > 0 else _NO_NOISE
 
-    def to_counts(self, lengths) -> list[int]:
-        counts = np.empty(6)
-        encoder_counts(np.asarray(lengths, dtype=float), self.min_length, self.step,
-                       self.counts - 1, self._noise_row(), counts)
-        return [int(c) for c in counts]
-
-    def measure(self, lengths: np.ndarray) -> np.ndarray:
-        """Leg lengths as the actuators report them [m]."""
-        counts = np.empty(6)
-        encoder_counts(np.asarray(lengths, dtype=float), self.min_length, self.step,
-                       self.counts - 1, self._noise_row(), counts)
-        return self.min_length + counts * self.step
-
     def measure_joints(self, qpos: np.ndarray, index: np.ndarray, offset: np.ndarray,
                        out: np.ndarray) -> None:
-        """`measure` of the lengths qpos[index] + offset (the slide joints of a MuJoCo
-        model plus the home lengths), written into out (6,)."""
+        """The leg lengths [m] the actuators report for the true lengths qpos[index] +
+        offset (a MuJoCo model's slide joints plus the home lengths), into out (6,)."""
         encoder_lengths(qpos, index, offset, self.min_length, self.step, self.counts - 1,
                         self._noise_row(), out)
 

@@ -40,6 +40,7 @@ from app.control.gains import Gains
 from app.control.observers import ESO1, ESO2
 from app.core import observers as core_observers
 from app.core import sliding_mode as sm
+from app.core.arrays import f64
 from app.dynamics import NominalModel
 from app.errors import HapticTeleopError, InputError
 
@@ -200,12 +201,6 @@ class SlidingModeController:
             self._arrays = (self.kinds, self.prm, H, w, self.state, m.prm, m.Mc, m.Gc)
         return self._arrays
 
-    def step_into(self, dt: float, pose, X_d, Xd_dot, Xd_ddot, J, out: np.ndarray) -> int:
-        """`step` writing into out (N_OUT, `app.core.sliding_mode` OUT_*); returns its code."""
-        kinds, prm, H, w, state, mprm, Mc, Gc = self.kernel_arrays(dt)
-        return sm.step(kinds, prm, H, w, state, mprm, Mc, Gc, dt, pose, X_d, Xd_dot, Xd_ddot,
-                       J, out)
-
     def step(self, dt: float, pose_measured, X_d, Xd_dot, Xd_ddot, J) -> ControlOutput:
         """One control period.
 
@@ -214,9 +209,9 @@ class SlidingModeController:
         J: Jacobian (6, 6) at the measured pose (d lengths/dt = J dX/dt).
         """
         out = np.empty(sm.N_OUT)
-        pose = _f64(pose_measured)
-        code = self.step_into(dt, pose, _f64(X_d), _f64(Xd_dot), _f64(Xd_ddot), _f64(J), out)
-        if code != sm.OK:
+        pose = f64(pose_measured)
+        if sm.step(*self.kernel_arrays(dt), dt, pose, f64(X_d), f64(Xd_dot), f64(Xd_ddot),
+                   f64(J), out) != sm.OK:
             raise ControlError(not_finite_message(pose))
         return output_from(out)
 
@@ -234,12 +229,6 @@ def output_from(out: np.ndarray) -> ControlOutput:
                          out[sm.OUT_X3:sm.OUT_X3 + 6],
                          _NO_SATURATION if not sat.any() else tuple(bool(x) for x in sat))
 
-
-def _f64(x) -> np.ndarray:
-    if isinstance(x, np.ndarray) and x.dtype == np.float64 and x.flags.c_contiguous \
-            and x.flags.writeable:
-        return x
-    return np.array(x, dtype=float)
 
 
 def _pack_gains(g: Gains, leg_force_limit: float | None) -> np.ndarray:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from app.device import DEFAULT_PERIOD_S, HapticDevice
+from app.device import DEFAULT_PERIOD_S, PERIOD_SIM_ONLY, HapticDevice
 from app.device_file import DeviceDescription
 from app.errors import InputError
 from drivers.mightyzap import ECHO_MODES
@@ -43,8 +43,7 @@ def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,
 
         return SimulatedDevice(desc, seed=seed, period=period or DEFAULT_PERIOD_S)
     if period is not None:
-        raise InputError(f"period {period:g} s: only the simulated device takes a period; "
-                         "the hardware's rate follows its bus timing profile")
+        raise InputError(f"period {period:g} s: {PERIOD_SIM_ONLY}")
     if kind not in DEVICE_KINDS:
         raise InputError(f"device {kind!r}: expected one of {', '.join(DEVICE_KINDS)}")
     from app.devices.hardware import HardwareDevice

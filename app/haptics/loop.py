@@ -34,6 +34,7 @@ from app.control.controllers import (
 from app.control.faults import NO_FAULTS, Disturbance, FaultSet, FaultState
 from app.core import sliding_mode as sm
 from app.core import tick as core
+from app.core.arrays import f64
 from app.core.jit import announce_compilation
 from app.core.safety import OFF as OFF_CODE
 from app.device import HapticDevice
@@ -223,14 +224,14 @@ class HapticLoop:
         buf = np.empty(core.N_SAMPLE)
         wrench, overload, read_ok = _ZERO6, False, True
         try:
-            lengths = _f64(self.device.read_leg_lengths())
+            lengths = f64(self.device.read_leg_lengths())
             reading = self.device.read_wrench()
-            wrench, overload = _f64(reading.wrench_sensor), reading.any_overload
+            wrench, overload = f64(reading.wrench_sensor), reading.any_overload
         except HapticTeleopError as exc:
             safety.trip(t, f"device read failed: {exc}")
             lengths = self.ls[core.LS_LENGTHS:core.LS_LENGTHS + 6].copy()
             wrench, read_ok = _ZERO6, False
-        feedback = _ZERO6 if feedback_base is None or not self.feedback_enabled else _f64(
+        feedback = _ZERO6 if feedback_base is None or not self.feedback_enabled else f64(
             feedback_base)
         sense_args = (*self._static, self.ls, self.J, safety.ss, self._handle,
                       self.handle_wrench.bias, *self._admittance_arrays,
@@ -338,14 +339,6 @@ class HapticLoop:
                 delay = start + (k + 1) * self.dt - time.perf_counter()
                 if delay > 0:
                     time.sleep(delay)
-
-
-def _f64(x) -> np.ndarray:
-    """x as a float64 array the kernels take (no copy when it already is one)."""
-    if type(x) is np.ndarray and x.dtype == np.float64 and x.flags.c_contiguous \
-            and x.flags.writeable:
-        return x
-    return np.array(x, dtype=float)
 
 
 def _write_output(c: ControlOutput, out: np.ndarray) -> None:

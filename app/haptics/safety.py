@@ -83,25 +83,6 @@ class SafetySupervisor:
         """Record that the hold time ended at t and forces went off."""
         self.events.append(SafetyEvent(t, "hold time over: forces off", OFF))
 
-    def check_motion(self, velocity) -> str | None:
-        """A reason when the platform moves faster than allowed or a value is not finite."""
-        info = np.empty(3)
-        code = kernels.check_motion(self.prm, np.asarray(velocity, dtype=float), info)
-        return motion_message(code, float(info[0]), self.config)
-
-    def limit(self, dt: float, tau: np.ndarray) -> tuple[np.ndarray, tuple[bool, ...]]:
-        """Clip running leg forces to the limit and learn the hold forces from them."""
-        tau, saturated = np.array(tau, dtype=float), np.empty(6)
-        kernels.limit(self.prm, self.ss, dt, tau, saturated)
-        return tau, tuple(bool(x) for x in saturated)
-
-    def safe_forces(self, t: float, leg_velocity: np.ndarray) -> np.ndarray:
-        """Leg forces of the safe state at time t: damped hold, then zero (state `off`)."""
-        tau = np.empty(6)
-        if kernels.safe_forces(self.prm, self.ss, t, np.asarray(leg_velocity, dtype=float), tau):
-            self.hold_ended(t)
-        return tau
-
 
 _STATES = {kernels.RUNNING: RUNNING, kernels.HOLDING: HOLDING, kernels.OFF: OFF}
 

@@ -60,7 +60,7 @@ def _run(args) -> int:
     if args.period is not None:
         from app.device import check_period
 
-        changes["device"] = with_overrides_device(scenario, check_period(args.period, "--period"))
+        changes["device"] = _with_period(scenario, check_period(args.period, "--period"))
     if args.no_viser:
         changes["record_viser"] = False
     if args.mcap:
@@ -101,13 +101,14 @@ def _playback(args) -> int:
     return serve(Path(args.dir), args.port)
 
 
-def with_overrides_device(scenario, period: float):
+def _with_period(scenario, period: float):
     """The scenario's device choice with the control period [s] given on the command line."""
     import dataclasses
 
+    from app.device import PERIOD_SIM_ONLY
     from app.errors import InputError
 
     if scenario.device.backend != "sim":
-        raise InputError(f"--period: only the simulated device takes a period, the scenario "
-                         f"uses {scenario.device.backend!r}")
+        raise InputError(f"--period: {PERIOD_SIM_ONLY} (the scenario uses "
+                         f"{scenario.device.backend!r})")
     return dataclasses.replace(scenario.device, period=period)

@@ -38,7 +38,7 @@ from app.control.faults import NO_FAULTS, FaultSet, load_faults
 from app.control.faults import PRESETS as FAULT_PRESETS
 from app.control.gains import PRESETS as GAIN_PRESETS
 from app.control.gains import Gains, parse_controller_table
-from app.device import PERIOD_RANGE_S
+from app.device import PERIOD_RANGE_S, PERIOD_SIM_ONLY
 from app.device_file import PAYLOADS
 from app.dynamics import NOMINAL_MODELS
 from app.errors import InputError
@@ -179,8 +179,7 @@ def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
         echo=t.string("echo", "auto", choices=ECHO_MODES),
         bus_gaps_ms=_bus_gaps(doc))
     if out["device"].period is not None and out["device"].backend != "sim":
-        raise t.error("period", "only the simulated device takes a period; the hardware's "
-                                "rate follows its bus timing profile")
+        raise t.error("period", PERIOD_SIM_ONLY)
     t.finish()
 
     if "controller" in doc:

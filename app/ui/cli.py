@@ -103,11 +103,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"haptic-teleop: warning: {warning}")
     options = device_options(args)   # bus echo and gaps included
     if args.period is not None:
-        from app.device import check_period
+        from app.device import PERIOD_SIM_ONLY, check_period
 
         if args.device != "sim":
-            raise InputError("--period: only the simulated device takes a period; the "
-                             "hardware's rate follows its bus timing profile")
+            raise InputError(f"--period: {PERIOD_SIM_ONLY}")
         options += (("period", check_period(args.period, "--period")),)
     spec = EngineSpec(world=args.world, device=args.device, device_options=options,
                       scenario=args.scenario)
