@@ -5,7 +5,7 @@ SIZE counts the bytes after itself (X + params + CHK = N + 2) and
 `CHK = ~(ID + SIZE + X + sum(params)) & 0xFF`. For a command X is the
 instruction code; for a feedback packet X is the error byte and the params
 are the data read (16-bit values low byte first). Facts from the 12Lf manual
-(EM-P, EM-M) as collected in `hardware-protocols.md` §1.3-1.6.
+(EM-P, EM-M) as collected in docs/hardware.md §1.2-1.4.
 
 The framing is the same both ways, so `IrFrameParser` serves the driver
 (reading feedback) and the emulator (reading commands).

@@ -2,7 +2,7 @@
 
 Shared by the emulator (registers -> plant) and the hardware backend (leg
 force -> goal current). From the 12Lf manual and datasheet
-(`hardware-protocols.md` §1.6-1.8); the linear speed scale and the
+(docs/hardware.md §1.5); the linear speed scale and the
 interpolation between the three stall-force points are assumptions.
 """
 

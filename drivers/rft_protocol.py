@@ -4,7 +4,7 @@ Command: 11 bytes `55 | D1..D8 | CHK | AA`; response: 19 bytes
 `55 | D1..D16 | CHK | AA`; CHK = plain sum of the data bytes & 0xFF (SOP and
 EOP excluded). D1 is the command / response ID. F/T values are big-endian
 int16 divided by DF (force) and DT (torque). Facts from the RFT manual rev 1.82
-as collected in `hardware-protocols.md` §2.3-2.7.
+as collected in docs/hardware.md §2.1-2.3.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """MJCF of the 6-UPS Stewart device, generated from a device description.
 
-Structure (see notes/stewart-mujoco.md §5): a free platform body carrying the
+Structure (docs/device.md): a free platform body carrying the
 F/T sensor body and, above the sensing site, the handle as a joint-less child
 (so MuJoCo's `force`/`torque` sensors see the handle's load); per leg a housing
 on two hinges at the base joint (the universal joint), a rod on a slide, and a

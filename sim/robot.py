@@ -38,7 +38,7 @@ from sim.world import (
 
 @dataclass(frozen=True)
 class RobotConfig:
-    """TurtleBot3 Burger figures (notes/world-lidar-feedback.md section 1.1)."""
+    """TurtleBot3 Burger figures (docs/world.md)."""
 
     radius_m: float = 0.105
     mass_kg: float = 1.0

@@ -8,7 +8,7 @@ outside it.
 Every obstacle becomes convex primitives (`Geometry`): cylinders are circles,
 boxes and walls are convex polygons (walls as thin rectangles, not pymunk
 segments with a radius, whose ray queries miss end caps; see
-notes/world-lidar-feedback.md section 3). The pymunk space and the numpy ray
+docs/world.md). The pymunk space and the numpy ray
 caster are both built from the same `Geometry`, so they see the same world.
 """
 

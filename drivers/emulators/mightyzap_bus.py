@@ -8,7 +8,7 @@ it. Replies follow the feedback return mode in force when the command
 arrived (0 echo only, 1 echo + load, 2 all); broadcast is never answered.
 
 Where the manual is silent the emulator picks the likeliest behaviour (the
-open questions of `hardware-protocols.md` §1.10), all of them silence:
+open questions of docs/hardware.md §1.6), all of them silence:
 a bad checksum, an unknown instruction, a load past address 0xFF or of
 length 0 get no reply. Reads of undocumented addresses return zeros, loads
 may span several registers. Restart and factory reset answer (mode 2) before

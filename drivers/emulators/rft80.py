@@ -7,7 +7,7 @@ the filter is on; an axis more than 20 % beyond its rated capacity sets its
 overload bit and counts one overload event when it starts. Stop and Set Bias
 are never answered.
 
-Where the manual is silent (`hardware-protocols.md` §2.11): commands other
+Where the manual is silent (docs/hardware.md §2.4): commands other
 than Stop and Set Bias are ignored while streaming, without a reply; Set
 Bias works streaming or idle; a Set Baud or Set Output Rate whose rate the
 (new) baud cannot carry fails with error code 2; CAN/Ethernet-only and

@@ -1,5 +1,5 @@
-"""IR Open Protocol packets: every worked packet of the notes (§1.4, §1.9), byte for byte,
-from the typed driver calls and from the encoders, and parsed back; the parsers on noise."""
+"""IR Open Protocol packets: every worked packet of the protocol manual, byte for byte, from
+the typed driver calls and from the encoders, and parsed back; the parsers on noise."""
 
 from __future__ import annotations
 
@@ -73,7 +73,7 @@ def test_send_data_in_mode_2_reads_the_worked_reply(fake_port):
 
 
 def test_factory_reset_reply_with_the_corrected_checksum_parses(fake_port):
-    # The manual prints ...01 02 00 FD; the right checksum is FC (notes §1.9).
+    # The manual prints ...01 02 00 FD; the right checksum is FC.
     assert ir.decode_frame(h("FF FF FF 01 02 00 FC")) == ir.Frame(1, 0, b"")
     with pytest.raises(DriverChecksumError, match="ID 1"):
         ir.decode_frame(h("FF FF FF 01 02 00 FD"))

@@ -1,5 +1,6 @@
-"""RFT UART packets: every worked packet of the notes (§2.9), byte for byte, from the typed
-driver calls and the encoders, parsed back; the synthetic stream frame; parsers on noise."""
+"""RFT UART packets: every worked packet of the RFT manual (checksums recomputed), byte for
+byte, from the typed driver calls and the encoders, parsed back; the synthetic stream frame;
+parsers on noise."""
 
 from __future__ import annotations
 
