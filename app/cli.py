@@ -12,22 +12,17 @@ import importlib
 import sys
 
 from app.errors import DeviceError, InputError, Interrupted
-from drivers.errors import DriverInputError
-from sim.errors import SimInputError
 
 # Modules that add subcommands, in the order `--help` lists them.
 COMMAND_MODULES = [
-    "app.device_cli",
-    "app.control.reproduce_cli",
-    "app.hw_cli",
+    "app.devices.cli",
+    "app.reproduce.cli",
+    "app.devices.hardware_cli",
     "app.teleop.world_cli",
     "app.ui.cli",
     "app.session.cli",
     "app.research.cli",
 ]
-
-INPUT_ERRORS = (InputError, SimInputError, DriverInputError)
-
 
 class OneLineErrorParser(argparse.ArgumentParser):
     """A bad option is one line too (no usage block), exit 2; subcommands inherit it."""
@@ -74,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except INPUT_ERRORS as exc:
+    except InputError as exc:  # drivers' DriverInputError included
         print(f"haptic-teleop: error: {exc}", file=sys.stderr)
         return 2
     except DeviceError as exc:  # a device that fails to start or dies: not bad input

@@ -1,19 +1,19 @@
 """Domain exceptions of the application.
 
-`InputError` marks bad user input (a file, a key, a value): the CLI prints its
-message as one line and exits with code 2. Messages name the file, the key and
-what is wrong, so the user can fix it without reading a traceback.
+`InputError` (bad user input, exit code 2) is defined in `sim.errors`, the lowest
+layer, so the TOML reader and the world files in `sim/` raise the same class the
+application catches; it is imported here so the application has one errors module.
 """
 
 from __future__ import annotations
 
+from sim.errors import InputError
+
+__all__ = ["DeviceError", "HapticTeleopError", "InputError", "Interrupted"]
+
 
 class HapticTeleopError(Exception):
     """Base of every error this application raises on purpose."""
-
-
-class InputError(HapticTeleopError, ValueError):
-    """Bad user input: a file, key or value that cannot be used as given."""
 
 
 class DeviceError(HapticTeleopError):

@@ -11,22 +11,21 @@ from __future__ import annotations
 import time
 
 from app.control.controllers import make_controller
-from app.control.faults import PRESETS as FAULTS
+from app.control.faults import GAIN_PRESETS as FAULTS
 from app.control.faults import Disturbance
-from app.control.gains import PRESETS
-from app.control.reproduce import nominal_model
-from app.control.tracking import eq38, run_tracking
-from app.device_file import DeviceDescription
+from app.control.gains import GAIN_PRESETS
+from app.devices.description import DeviceDescription
 from app.devices.simulated import SimulatedDevice
-from app.kinematics import StewartGeometry
+from app.haptics.tracking import eq38, run_tracking
+from app.reproduce.tables import nominal_model
 from bench.timing import median_us
 
 
 def _setup():
     desc = DeviceDescription.default()
-    geo = StewartGeometry.from_description(desc)
+    geo = desc.geometry()
     device = SimulatedDevice(desc, ft_noise=False)
-    ctrl = make_controller("proposed", PRESETS["simulation"], nominal_model(desc, "rigid-top"),
+    ctrl = make_controller("proposed", GAIN_PRESETS["simulation"], nominal_model(desc, "rigid-top"),
                            device.period, leg_force_limit=desc.actuator.max_force)
     return desc, geo, device, ctrl
 

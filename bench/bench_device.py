@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 from timing import median_us  # bench/ is on sys.path (run.py)
 
-from app.device_file import DeviceDescription
-from app.kinematics import StewartGeometry
+from app.devices.description import DeviceDescription
 from sim.mujoco_device import MujocoDevice
 
 _POSE = np.array([0.01, -0.005, 0.27, 0.05, -0.03, 0.1])
@@ -14,13 +13,13 @@ _POSE = np.array([0.01, -0.005, 0.27, 0.05, -0.03, 0.1])
 
 def kinematics_us() -> float:
     """leg_lengths + jacobian at one pose."""
-    g = StewartGeometry.default()
+    g = DeviceDescription.default().geometry()
     return median_us(lambda: (g.leg_lengths(_POSE), g.jacobian(_POSE)))
 
 
 def fk_warm_us() -> float:
     """forward() warm-started from a pose 20 um / 20 urad away (one 1 ms tick of motion)."""
-    g = StewartGeometry.default()
+    g = DeviceDescription.default().geometry()
     lengths = g.leg_lengths(_POSE)
     guess = _POSE + 2e-5
     return median_us(lambda: g.forward(lengths, guess))

@@ -29,12 +29,12 @@ from pathlib import Path
 import mujoco
 from timing import median_us  # bench/ is on sys.path (run.py)
 
-from app.control.faults import PRESETS as FAULTS
-from app.device_file import DeviceDescription
+from app.control.faults import FAULT_PRESETS
+from app.devices.description import DeviceDescription
 from app.devices.simulated import SimulatedDevice
+from app.haptics.build import HapticConfig, build_loop
 from app.haptics.operators import VirtualHand
-from app.haptics.stack import HapticConfig, build_loop
-from app.haptics.table9 import Table9Settings, operator
+from app.reproduce.table9 import Table9Settings, operator
 
 ROOT = Path(__file__).resolve().parents[1]
 # The pure-Python tick of `run_tracking` (commit a20570e) cost this many mj_steps of the
@@ -48,7 +48,7 @@ TABLE2_SECONDS = 20.0
 def _loop(period: float = 0.001):
     desc = DeviceDescription.default()
     loop = build_loop(SimulatedDevice(desc, period=period), desc,
-                      HapticConfig(controller="proposed", faults=FAULTS["haptic"]),
+                      HapticConfig(controller="proposed", faults=FAULT_PRESETS["haptic"]),
                       operator=operator(Table9Settings()))
     loop.reset()
     return loop
@@ -104,7 +104,7 @@ def rtf_5khz() -> float:
 def table2_wall_s() -> float:
     """Wall time of the five thesis controllers' Table 2 runs (20 s each, bare plant)."""
     from app.control.controllers import CONTROLLERS
-    from app.control.reproduce import TableSettings, run_table_controller
+    from app.reproduce.tables import TableSettings, run_table_controller
 
     start = time.perf_counter()
     for name in CONTROLLERS:
@@ -121,9 +121,9 @@ def table2_wall_s_before() -> float:
 _JIT_PROBE = """
 import sys, time
 t0 = time.perf_counter()
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
 from app.devices.simulated import SimulatedDevice
-from app.haptics.stack import HapticConfig, build_loop
+from app.haptics.build import HapticConfig, build_loop
 desc = DeviceDescription.default()
 t1 = time.perf_counter()
 loop = build_loop(SimulatedDevice(desc), desc, HapticConfig(nominal="rigid-top"))

@@ -14,9 +14,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from app.device_file import DeviceDescription  # noqa: E402
+from app.devices.description import DeviceDescription  # noqa: E402
 from app.devices.emulated import EmulatedHardwareDevice  # noqa: E402
-from app.haptics.stack import HapticConfig, build_loop  # noqa: E402
+from app.haptics.build import HapticConfig, build_loop  # noqa: E402
 
 RUN_S = 3.0
 _cache: dict[str, float] = {}

@@ -92,7 +92,7 @@ def minimap_ms() -> float:
 
 def mcap_frame_ms() -> float:
     """One frame of the Foxglove topics (every topic but /scan) into an in-memory MCAP [ms]."""
-    from app.session.mcap_recording import McapBuffer
+    from app.recording.mcap_file import McapBuffer
 
     engine = _snapshot()
     snap = engine.snapshot()

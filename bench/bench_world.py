@@ -18,9 +18,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.teleop.feedback import FeedbackRenderer  # noqa: E402
-from app.teleop.world_file import load_world  # noqa: E402
-from app.teleop.world_sim import WorldSim  # noqa: E402
 from bench.timing import median_us  # noqa: E402
+from sim.world_file import load_world  # noqa: E402
+from sim.world_sim import WorldSim  # noqa: E402
 
 
 def _route_poses(spec, n=40):

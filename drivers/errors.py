@@ -9,6 +9,8 @@ that does not exist, a baud rate the device has no code for) is a
 
 from __future__ import annotations
 
+from sim.errors import InputError
+
 
 class DriverError(Exception):
     """A serial device failed: timeout, checksum, vanished port, bad reply."""
@@ -43,5 +45,5 @@ class DeviceRejected(DriverError):
     """The device answered that it could not do what was asked (result = failure)."""
 
 
-class DriverInputError(ValueError):
+class DriverInputError(InputError):
     """Bad user input to a driver (a port name, a baud rate): exit code 2 at the CLI."""

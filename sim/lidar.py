@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim.errors import SimInputError
+from sim.errors import InputError
 from sim.raycast import RayCaster
 
 
@@ -40,14 +40,14 @@ class LidarConfig:
 
     def __post_init__(self) -> None:
         if self.beams < 1:
-            raise SimInputError(f"lidar.beams: must be >= 1, got {self.beams}")
+            raise InputError(f"lidar.beams: must be >= 1, got {self.beams}")
         if not 0 <= self.range_min < self.range_max:
-            raise SimInputError(f"lidar.range_min: must be in [0, range_max), got "
+            raise InputError(f"lidar.range_min: must be in [0, range_max), got "
                                 f"{self.range_min:g} (range_max {self.range_max:g})")
         if self.scan_rate_hz <= 0:
-            raise SimInputError(f"lidar.scan_rate_hz: must be > 0, got {self.scan_rate_hz:g}")
+            raise InputError(f"lidar.scan_rate_hz: must be > 0, got {self.scan_rate_hz:g}")
         if self.noise_std_m < 0 or self.quantization_m < 0:
-            raise SimInputError("lidar.noise_std_m and lidar.quantization_m: must be >= 0")
+            raise InputError("lidar.noise_std_m and lidar.quantization_m: must be >= 0")
 
     @property
     def angle_increment(self) -> float:
@@ -119,7 +119,7 @@ class Lidar:
                  seed: int | None = 0) -> None:
         self.config = config or LidarConfig()
         if caster.max_range < self.config.range_max:
-            raise SimInputError("lidar: the ray caster's max_range is below lidar.range_max")
+            raise InputError("lidar: the ray caster's max_range is below lidar.range_max")
         self.caster = caster
         self.rng = np.random.default_rng(seed)
         angles = self.config.angles

@@ -8,7 +8,7 @@ on two hinges at the base joint (the universal joint), a rod on a slide, and a
 joint). Loop closures are stiff (solref 2 ms, solimp 0.9999) so the legs stay
 joined to within a micrometre; contacts are off; the step is 1 ms.
 
-The description is duck-typed (`app.device_file.DeviceDescription` fits; `payload`
+The description is duck-typed (`app.devices.description.DeviceDescription` fits; `payload`
 "haptic" or "bare" selects what rides on the platform):
 sim/ never imports app/.
 """

@@ -48,7 +48,7 @@ def _quat_from_rpy(rpy) -> np.ndarray:
 class MujocoDevice:
     """Simulated Stewart device.
 
-    desc: device description (`app.device_file.DeviceDescription` or alike).
+    desc: device description (`app.devices.description.DeviceDescription` or alike).
     seed: seeds sensor noise. leg_noise_counts: encoder noise std [counts].
     ft_noise: add the sensor's noise; ft_bias: (6,) constant sensor bias.
     """

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import pymunk
 
-from sim.errors import SimInputError
+from sim.errors import InputError
 from sim.world import (
     CATEGORY_OBSTACLE,
     CATEGORY_ROBOT,
@@ -57,7 +57,7 @@ class RobotConfig:
                      "wheel_speed_max", "accel_max", "angular_accel_max",
                      "clearance_horizon_m"):
             if not getattr(self, name) > 0:
-                raise SimInputError(f"robot.{name}: must be > 0, got {getattr(self, name)!r}")
+                raise InputError(f"robot.{name}: must be > 0, got {getattr(self, name)!r}")
 
 
 def limit_command(v: float, omega: float, config: RobotConfig) -> tuple[float, float]:
@@ -127,7 +127,7 @@ class DiffDriveRobot:
     def set_command(self, v: float, omega: float) -> None:
         """Wanted linear [m/s] and angular [rad/s, + counter-clockwise] velocity."""
         if not (math.isfinite(v) and math.isfinite(omega)):
-            raise SimInputError(f"robot command: expected finite (v, omega), got ({v}, {omega})")
+            raise InputError(f"robot command: expected finite (v, omega), got ({v}, {omega})")
         self.command = (float(v), float(omega))
         self._target = limit_command(v, omega, self.config)
 

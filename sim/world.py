@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pymunk
 
-from sim.errors import SimInputError
+from sim.errors import InputError
 
 # Collision categories and types shared by the robot, the lidar and the world.
 CATEGORY_ROBOT = 0b01
@@ -230,7 +230,7 @@ def _describe(spec: WorldSpec, owner: int) -> str:
 
 
 def validate_world(spec: WorldSpec, robot_radius: float) -> None:
-    """Check that the world can be driven: raise `SimInputError` naming the field.
+    """Check that the world can be driven: raise `InputError` naming the field.
 
     Checks: positive sizes, the start disc (robot_radius [m]) inside the world
     and clear of every obstacle, the goal inside the world and not inside an
@@ -240,30 +240,30 @@ def validate_world(spec: WorldSpec, robot_radius: float) -> None:
     src = spec.source
     w, h = spec.size
     if w <= 0 or h <= 0:
-        raise SimInputError(f"{src}: size: must be > 0, got [{w:g}, {h:g}]")
+        raise InputError(f"{src}: size: must be > 0, got [{w:g}, {h:g}]")
     for i, ob in enumerate(spec.obstacles):
         _validate_obstacle(src, i, ob, spec.size)
     geometry = world_geometry(spec)
 
     x, y, _ = spec.start_pose
     if not (robot_radius <= x <= w - robot_radius and robot_radius <= y <= h - robot_radius):
-        raise SimInputError(
+        raise InputError(
             f"{src}: start.pose: the robot (radius {robot_radius:g} m) at ({x:g}, {y:g}) "
             f"does not fit inside the world [0, {w:g}] x [0, {h:g}]")
     for d, owner in signed_distances(geometry, (x, y)):
         if d < robot_radius and owner != BOUNDARY:
-            raise SimInputError(
+            raise InputError(
                 f"{src}: start.pose: the robot (radius {robot_radius:g} m) at ({x:g}, {y:g}) "
                 f"is inside or touching {_describe(spec, owner)} "
                 f"(clearance {d - robot_radius:.3f} m)")
 
     gx, gy = spec.goal_position
     if spec.goal_radius <= 0:
-        raise SimInputError(f"{src}: goal.radius: must be > 0, got {spec.goal_radius:g}")
+        raise InputError(f"{src}: goal.radius: must be > 0, got {spec.goal_radius:g}")
     _check_free_point(f"{src}: goal.position", (gx, gy), spec, geometry)
     gap = math.dist((x, y), (gx, gy))
     if gap < spec.goal_radius + robot_radius:
-        raise SimInputError(
+        raise InputError(
             f"{src}: goal.position: the goal circle overlaps the start (distance {gap:.3f} m < "
             f"goal radius + robot radius {spec.goal_radius + robot_radius:.3f} m)")
 
@@ -275,35 +275,35 @@ def _check_free_point(where: str, point, spec: WorldSpec, geometry) -> None:
     """`point` [m] must lie inside the world and outside every obstacle."""
     (px, py), (w, h) = point, spec.size
     if not (0 < px < w and 0 < py < h):
-        raise SimInputError(f"{where}: ({px:g}, {py:g}) is outside the world "
+        raise InputError(f"{where}: ({px:g}, {py:g}) is outside the world "
                             f"[0, {w:g}] x [0, {h:g}]")
     for d, owner in signed_distances(geometry, (px, py)):
         if d <= 0:
-            raise SimInputError(f"{where}: ({px:g}, {py:g}) is inside {_describe(spec, owner)}")
+            raise InputError(f"{where}: ({px:g}, {py:g}) is inside {_describe(spec, owner)}")
 
 
 def _validate_obstacle(src: str, i: int, ob: Obstacle, size: tuple[float, float]) -> None:
     where = f"{src}: obstacle[{i}]"
     if isinstance(ob, Cylinder):
         if not ob.radius > 0:
-            raise SimInputError(f"{where}.radius: must be > 0, got {ob.radius:g}")
+            raise InputError(f"{where}.radius: must be > 0, got {ob.radius:g}")
         lo = np.subtract(ob.center, ob.radius)
         hi = np.add(ob.center, ob.radius)
     elif isinstance(ob, Box):
         for k, v in enumerate(ob.size):
             if not v > 0:
-                raise SimInputError(f"{where}.size[{k}]: must be > 0, got {v:g}")
+                raise InputError(f"{where}.size[{k}]: must be > 0, got {v:g}")
         poly = obstacle_polygon(ob)
         lo, hi = poly.min(axis=0), poly.max(axis=0)
     elif isinstance(ob, Wall):
         if not ob.thickness > 0:
-            raise SimInputError(f"{where}.thickness: must be > 0, got {ob.thickness:g}")
+            raise InputError(f"{where}.thickness: must be > 0, got {ob.thickness:g}")
         if math.dist(ob.start, ob.end) < 1e-6:
-            raise SimInputError(f"{where}.end: must differ from start (zero-length wall)")
+            raise InputError(f"{where}.end: must differ from start (zero-length wall)")
         poly = obstacle_polygon(ob)
         lo, hi = poly.min(axis=0), poly.max(axis=0)
     else:
-        raise SimInputError(f"{where}: unknown obstacle {type(ob).__name__}")
+        raise InputError(f"{where}: unknown obstacle {type(ob).__name__}")
     if hi[0] <= 0 or hi[1] <= 0 or lo[0] >= size[0] or lo[1] >= size[1]:
-        raise SimInputError(f"{where}: lies entirely outside the world [0, {size[0]:g}] x "
+        raise InputError(f"{where}: lies entirely outside the world [0, {size[0]:g}] x "
                             f"[0, {size[1]:g}]")

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from hypothesis import settings
 
-from app.device_file import DeviceDescription
-from app.kinematics import StewartGeometry
+from app.devices.description import DeviceDescription
+from app.model.kinematics import StewartGeometry
 
 settings.register_profile("no-deadline", deadline=None)
 settings.load_profile("no-deadline")
@@ -27,7 +27,7 @@ def desc() -> DeviceDescription:
 
 @pytest.fixture(scope="session")
 def geometry(desc) -> StewartGeometry:
-    return StewartGeometry.from_description(desc)
+    return desc.geometry()
 
 
 def wait_for(predicate, timeout: float = 5.0, poll: float = 0.02) -> bool:

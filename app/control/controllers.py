@@ -41,8 +41,8 @@ from app.control.observers import ESO1, ESO2
 from app.core import observers as core_observers
 from app.core import sliding_mode as sm
 from app.core.arrays import f64
-from app.dynamics import NominalModel
 from app.errors import HapticTeleopError, InputError
+from app.model.dynamics import NominalModel
 
 try:  # np.linalg.solve costs ~10 us here, mostly argument checking; its gufunc ~3 us
     from numpy.linalg._umath_linalg import solve1 as _solve1

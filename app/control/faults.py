@@ -32,8 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from app.config import MAX_DURATION_S, Table, load_toml
 from app.core import faults as kernels
+from sim.table import MAX_DURATION_S, Table, load_toml
 
 N_LEGS = 6
 
@@ -143,7 +143,7 @@ def _pack(legs: tuple[LegFault, ...]) -> tuple[np.ndarray, np.ndarray]:
 
 NO_FAULTS = FaultSet()
 
-PRESETS: dict[str, FaultSet] = {
+FAULT_PRESETS: dict[str, FaultSet] = {
     # Sections 3.1-3.2: legs 1, 3, 5 from 5 s.
     "simulation": FaultSet((
         LegFault(1, Signal(0.3, (cos(0.2, math.pi),)), Signal(0.0, (sin(0.1, 1.0),)), 5.0),
@@ -241,6 +241,6 @@ def load_faults(path: str | Path) -> FaultSet:
 
 def resolve_faults(spec: str) -> FaultSet:
     """A preset name ("simulation", "haptic", "none") or the path of a fault file."""
-    if spec in PRESETS:
-        return PRESETS[spec]
+    if spec in FAULT_PRESETS:
+        return FAULT_PRESETS[spec]
     return load_faults(spec)

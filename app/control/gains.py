@@ -42,9 +42,9 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from app.config import Table
 from app.control.observers import eso1_hurwitz_problem
 from app.errors import HapticTeleopError, InputError
+from sim.table import Table
 
 # Ranges of a gain override: the thesis's gains span 0.005 (mu) to 2000 (k2); beyond 1e6
 # the products in the control law overflow the leg-force range long before anything runs.
@@ -156,7 +156,7 @@ class Gains:
 
 GAIN_NAMES = tuple(f.name for f in dataclasses.fields(Gains))
 
-PRESETS: dict[str, Gains] = {
+GAIN_PRESETS: dict[str, Gains] = {
     "simulation": Gains(),
     "experiment": Gains(k1=0.1, k2=400.0, mu=0.09, ct_kp=400.0, ct_kd=53.0),
     # Table 5 with mu = 0.01 and a 10 ms velocity filter (mu / alpha1 of ESO2): the
@@ -168,9 +168,10 @@ PRESETS: dict[str, Gains] = {
 def preset(name: str) -> Gains:
     """The named preset; GainsError naming the known ones otherwise."""
     try:
-        return PRESETS[name]
+        return GAIN_PRESETS[name]
     except KeyError:
-        raise GainsError(f"unknown gain preset {name!r}; known: {', '.join(PRESETS)}") from None
+        known = ", ".join(GAIN_PRESETS)
+        raise GainsError(f"unknown gain preset {name!r}; known: {known}") from None
 
 
 @dataclass(frozen=True)
@@ -188,7 +189,7 @@ def parse_controller_table(table: Table, known_names: tuple[str, ...]) -> Contro
     naming the file and the key.
     """
     name = table.string("name", choices=known_names)
-    preset_name = table.string("preset", "simulation", choices=tuple(PRESETS))
+    preset_name = table.string("preset", "simulation", choices=tuple(GAIN_PRESETS))
     overrides = table.table("overrides", {})
     changes = {}
     for key in list(overrides.data):
@@ -201,7 +202,7 @@ def parse_controller_table(table: Table, known_names: tuple[str, ...]) -> Contro
     overrides.finish()
     table.finish()
     try:
-        gains = PRESETS[preset_name].replace(**changes)
+        gains = GAIN_PRESETS[preset_name].replace(**changes)
     except GainsError as exc:
         raise InputError(f"{table.where('overrides')}: {exc}") from None
     return ControllerChoice(name, gains)

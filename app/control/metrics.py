@@ -1,7 +1,7 @@
 """Figures of merit of a tracking run beyond the MAE: chattering, effort, reaching, peaking.
 
-Pure functions of sampled signals (arrays in, floats out). `tracking_metrics`
-computes all five from a `TrackingResult`; the reproduction, the campaigns, the
+Pure functions of sampled signals (arrays in, floats out). `signal_metrics`
+computes all five (`TrackingResult.metrics` calls it); the reproduction, the campaigns, the
 run recordings and the UI status share it so each figure has one definition
 (docs/metrics.md).
 
@@ -28,7 +28,6 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from app.control.faults import FaultSet
-from app.control.tracking import TrackingResult
 
 METRIC_KEYS = ("chattering_n_per_s", "rms_tau_n", "max_tau_n", "reaching_time_s", "eso_peak")
 
@@ -126,19 +125,9 @@ def onsets_of(faults: FaultSet) -> tuple[float, ...]:
     return tuple(sorted({float(f.start) for f in faults.legs}))
 
 
-def tracking_metrics(result: TrackingResult, fault_onsets: tuple[float, ...] = ()) -> dict:
-    """The five figures of METRIC_KEYS of a run (floats; see the module docstring).
-
-    fault_onsets: times [s] after which eso_peak looks for the observer's peak
-    (e.g. `onsets_of(faults)`); the first one ends the reaching-time window;
-    empty gives eso_peak = 0.0 and times the reaching over the whole run.
-    """
-    return signal_metrics(result.t, result.tau_command, result.s, result.x3_hat, fault_onsets)
-
-
 def signal_metrics(t: np.ndarray, tau_command: np.ndarray, s: np.ndarray, x3_hat: np.ndarray,
                    fault_onsets: tuple[float, ...] = ()) -> dict:
-    """`tracking_metrics` from the sampled signals: t (n,) [s], tau_command (n, 6) [N],
+    """The figures of METRIC_KEYS from the sampled signals: t (n,) [s], tau_command (n, 6) [N],
     s (n, 6), x3_hat (n, 6). Samples whose s or x3_hat is not finite (no controller
     ran: the safety supervisor had tripped) are left out."""
     s, x3_hat = np.asarray(s, dtype=float), np.asarray(x3_hat, dtype=float)

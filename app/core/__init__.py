@@ -2,8 +2,8 @@
 
 Every kernel here is a pure function of preallocated arrays: state and the
 period in, values written into output arrays, no I/O and no Python objects
-created. The readable facades in `app.control`, `app.haptics`, `app.kinematics`
-and `app.dynamics` validate the configuration, pack it once into flat arrays
+created. The readable facades in `app.control`, `app.haptics`, `app.model.kinematics`
+and `app.model.dynamics` validate the configuration, pack it once into flat arrays
 and call these kernels; `app.haptics.loop` composes them into one tick
 (docs/controllers.md lists the equations and where each lives).
 

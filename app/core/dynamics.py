@@ -2,7 +2,7 @@
 
     F = M_o(X) Xddot + V_o(X, Xdot) + G_o(X)
 
-Three forms, chosen by `kind` (packed by `app.dynamics`):
+Three forms, chosen by `kind` (packed by `app.model.dynamics`):
 - CENTRED: one rigid body, COM at the platform centre P (the thesis's model);
 - OFFSET: the same body with its COM offset c in the platform frame (translation
   and rotation couple);

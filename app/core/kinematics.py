@@ -5,7 +5,7 @@ joins the base joint a_i (6, 3) to the platform joint b_i (6, 3, platform frame)
 its length is d_i = |p + R b_i - a_i|. J maps Euler rates to leg rates,
 d(lengths)/dt = J dX/dt, and F = J^T tau (virtual work).
 
-The facade `app.kinematics.StewartGeometry` documents the conventions and
+The facade `app.model.kinematics.StewartGeometry` documents the conventions and
 validates the inputs; these kernels are the only implementation.
 """
 

@@ -1,1 +1,2 @@
-"""Backends of `app.device.HapticDevice`: simulated (MuJoCo), ideal (test mock), hardware."""
+"""The haptic device: its description and parts, the `HapticDevice` interface, its backends
+(simulated in MuJoCo, ideal test mock, hardware) and the `device` and `hw` commands."""

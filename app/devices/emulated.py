@@ -26,7 +26,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
 from app.devices.hardware import HardwareConfig, HardwareDevice, nominal_calibration
 from app.errors import DeviceError
 from drivers.calibration import LegCalibration

@@ -18,8 +18,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from app.device import DEFAULT_PERIOD_S, PERIOD_SIM_ONLY, HapticDevice
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
+from app.devices.haptic_device import DEFAULT_PERIOD_S, PERIOD_SIM_ONLY, HapticDevice
 from app.errors import InputError
 from drivers.mightyzap import ECHO_MODES
 
@@ -81,7 +81,7 @@ def hardware_config(baud: int = DEFAULT_BAUD, echo: str = "auto",
 def _calibration(path: str | Path | None, desc: DeviceDescription):
     if path is None:
         return None
-    from app.hw_calibration import read_calibration
+    from app.devices.hardware_calibration import read_calibration
 
     act = desc.actuator
     legs = read_calibration(path, (act.min_length, act.max_length))

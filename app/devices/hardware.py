@@ -5,7 +5,7 @@ fails the open), the sensor's model name read and checked. Configure:
 feedback return mode 1 (echo + load; written only if different, it is
 EEPROM), goal speed, goal current, sensor output rate and low-pass filter,
 streaming on, tare (sensor bias). Counts <-> leg length per actuator from a
-`LegCalibration` each (`app.hw_calibration.read_calibration`; default the
+`LegCalibration` each (`app.devices.hardware_calibration.read_calibration`; default the
 nominal linear map over the description's stroke).
 
 Force -> position. The MightyZap is a current-limited position servo, not a
@@ -67,12 +67,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from app.device import HapticDevice, WrenchReading
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
+from app.devices.haptic_device import HapticDevice, WrenchReading
 from app.devices.hardware_config import HardwareConfig, HardwareStats, nominal_calibration
 from app.devices.virtual_legs import VirtualLegs
 from app.errors import DeviceError, InputError
-from app.kinematics import StewartGeometry
 from drivers import ir_protocol as ir
 from drivers import mightyzap_model as mz
 from drivers.bus_timing import (
@@ -111,7 +110,7 @@ class HardwareDevice(HapticDevice):
         if config.bus_rate_hz is not None and not 0 < config.bus_rate_hz <= self.max_bus_rate_hz:
             raise InputError(f"bus rate {config.bus_rate_hz} Hz: must be in (0, "
                              f"{self.max_bus_rate_hz:.1f}] at {config.bus_baud} bps")
-        self.geometry = StewartGeometry.from_description(desc)
+        self.geometry = desc.geometry()
         self.legs = VirtualLegs(desc, self.period, config.legs)
         self._lock = threading.Lock()        # state shared with the bus thread
         self._stop = threading.Event()

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
 from app.devices.virtual_legs import VirtualLegConfig
 from app.errors import InputError
 from drivers import mightyzap_model as mz

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.device import HapticDevice, WrenchReading
-from app.device_file import DeviceDescription
-from app.dynamics import NominalDynamics
+from app.devices.description import DeviceDescription
+from app.devices.haptic_device import HapticDevice, WrenchReading
 from app.errors import DeviceError
-from app.haptics.wrench import HandleWrench
-from app.kinematics import StewartGeometry, euler_rate_matrix, rotation
+from app.model.dynamics import NominalDynamics
+from app.model.kinematics import euler_rate_matrix, rotation
+from app.model.wrench import HandleWrench
 
 
 class IdealDevice(HapticDevice):
@@ -25,7 +25,7 @@ class IdealDevice(HapticDevice):
 
     def __init__(self, desc: DeviceDescription | None = None, period: float = 0.001) -> None:
         self.desc = desc or DeviceDescription.default()
-        self.geometry = StewartGeometry.from_description(self.desc)
+        self.geometry = self.desc.geometry()
         self.dynamics = NominalDynamics.from_description(self.desc, include_handle=True)
         self.weight = HandleWrench.from_description(self.desc)
         self.period = period

@@ -1,12 +1,12 @@
 """The MuJoCo-simulated device as a `HapticDevice` backend (1 ms by default; any period
-in `app.device.PERIOD_RANGE_S`, 0.2 ms for 5 kHz texture rendering)."""
+in `app.devices.haptic_device.PERIOD_RANGE_S`, 0.2 ms for 5 kHz texture rendering)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from app.device import DEFAULT_PERIOD_S, HapticDevice, WrenchReading, check_period
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
+from app.devices.haptic_device import DEFAULT_PERIOD_S, HapticDevice, WrenchReading, check_period
 from sim.mujoco_device import MujocoDevice
 
 

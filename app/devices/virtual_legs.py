@@ -27,9 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from app.device_file import DeviceDescription
-from app.dynamics import NominalDynamics
-from app.kinematics import StewartGeometry
+from app.devices.description import DeviceDescription
+from app.model.dynamics import NominalDynamics
 
 
 @dataclass(frozen=True)
@@ -53,7 +52,7 @@ class VirtualLegs:
                  config: VirtualLegConfig = VirtualLegConfig()) -> None:
         self.config = config
         self.period_s = period_s
-        self.geometry = StewartGeometry.from_description(desc)
+        self.geometry = desc.geometry()
         self.dynamics = NominalDynamics.from_description(desc, include_handle=config.include_handle)
         self.min_m, self.max_m = desc.actuator.min_length, desc.actuator.max_length
         self.lengths = self.geometry.leg_lengths(self.geometry.home)

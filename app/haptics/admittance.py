@@ -27,7 +27,7 @@ import numpy as np
 
 from app.control.observers import expm
 from app.core import admittance as kernels
-from app.kinematics import StewartGeometry, stroke_message
+from app.model.kinematics import StewartGeometry, stroke_message
 
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 UNITS = ("m", "m", "m", "rad", "rad", "rad")

@@ -37,12 +37,12 @@ from app.core import tick as core
 from app.core.arrays import f64
 from app.core.jit import announce_compilation
 from app.core.safety import OFF as OFF_CODE
-from app.device import HapticDevice
+from app.devices.haptic_device import HapticDevice
 from app.errors import HapticTeleopError
 from app.haptics.admittance import Admittance, Reference
 from app.haptics.safety import SafetySupervisor, motion_message
-from app.haptics.wrench import HandleWrench
-from app.kinematics import KinematicsError, StewartGeometry, fk_failure, stroke_message
+from app.model.kinematics import KinematicsError, StewartGeometry, fk_failure, stroke_message
+from app.model.wrench import HandleWrench
 
 _ZERO6 = np.zeros(6)
 _ZERO6.setflags(write=False)
@@ -121,7 +121,7 @@ class HapticLoop:
 
     operator: an `app.haptics.operators` model pushing a simulated handle, or None.
     trajectory: when given, the reference comes from it instead of the admittance
-    (the reproduction's tracking runs; `app.control.tracking`).
+    (the reproduction's tracking runs; `app.haptics.tracking`).
     """
 
     def __init__(self, device: HapticDevice, geometry: StewartGeometry, controller: Controller,

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from app.config import MAX_DURATION_S, read_text
 from app.core.jit import kernel
 from app.errors import InputError
+from sim.table import MAX_DURATION_S, read_text
 
 WRENCH_COLUMNS = ("fx", "fy", "fz", "tx", "ty", "tz")
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")

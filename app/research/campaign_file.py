@@ -39,8 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
-from app.config import Table, load_toml
 from app.research.run_config import TASKS, FaultDraw, RunConfig
+from sim.table import Table, load_toml
 
 SAMPLING = ("grid", "random", "latin")
 PLANT_FACTORS = {"payload_pct": 0.0, "com_offset_mm": 0.0, "leg_noise_counts": 0.0,
@@ -144,7 +144,7 @@ def _pair(t: Table, key: str, lo: float | None = None, hi: float | None = None) 
 
 
 def parse_task(t: Table, base: Path) -> TaskSpec:
-    from app.dynamics import NOMINAL_MODELS
+    from app.model.dynamics import NOMINAL_MODELS
 
     kind = t.string("kind", choices=TASKS)
     duration = t.number("duration", positive=True)
@@ -163,7 +163,7 @@ def parse_task(t: Table, base: Path) -> TaskSpec:
 
 
 def parse_overrides(t: Table, key: str) -> tuple[tuple[tuple[str, float], ...], ...]:
-    from app.control.gains import GAIN_NAMES, PRESETS, GainsError
+    from app.control.gains import GAIN_NAMES, GAIN_PRESETS, GainsError
 
     if key not in t:
         return ((),)
@@ -178,7 +178,7 @@ def parse_overrides(t: Table, key: str) -> tuple[tuple[tuple[str, float], ...], 
             changes.append((name, v))
         o.finish()
         try:
-            PRESETS["simulation"].replace(**dict(changes))
+            GAIN_PRESETS["simulation"].replace(**dict(changes))
         except GainsError as exc:
             raise t.error(f"{key}[{i}]", str(exc)) from None
         out.append(tuple(sorted(changes)))
@@ -187,7 +187,7 @@ def parse_overrides(t: Table, key: str) -> tuple[tuple[tuple[str, float], ...], 
 
 def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
     from app.control.controllers import CONTROLLERS
-    from app.control.gains import PRESETS
+    from app.control.gains import GAIN_PRESETS
 
     name = doc.string("name", "campaign")
     task = parse_task(doc.table("task"), base)
@@ -202,8 +202,8 @@ def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
                                          f"{', '.join(CONTROLLERS)}")
     presets = tuple(f.raw("presets", ["simulation"]))
     for p in presets:
-        if p not in PRESETS:
-            raise f.error("presets", f"unknown gain preset {p!r}; known: {', '.join(PRESETS)}")
+        if p not in GAIN_PRESETS:
+            raise f.error("presets", f"unknown gain preset {p!r}; known: {', '.join(GAIN_PRESETS)}")
     overrides = parse_overrides(f, "overrides")
     faults, plant, seeds = parse_draw_factors(f, base)
     f.finish()
@@ -226,7 +226,7 @@ def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
 
 def parse_draw_factors(f: Table, base: Path):
     """(faults, plant, seeds) from a table with faults | fault_draws, plant, seeds."""
-    from app.control.faults import PRESETS as FAULT_PRESETS
+    from app.control.faults import GAIN_PRESETS as FAULT_PRESETS
 
     if "fault_draws" in f and "faults" in f:
         raise f.error("fault_draws", "give either faults (a list) or fault_draws, not both")

@@ -33,8 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from app.dynamics import GRAVITY
-from app.research.model_file import EstimatedModel, inertia_matrix
+from app.model.dynamics import GRAVITY
+from app.model.model_file import EstimatedModel, inertia_matrix
 
 # Excitation: frequencies [Hz] per axis (x, y, z, roll, pitch, yaw) and peak offsets.
 FREQS_HZ = ((0.31, 1.13, 2.07), (0.43, 1.37, 2.29), (0.53, 1.61, 1.97),
@@ -128,7 +128,7 @@ def _L(v) -> np.ndarray:
 
 def regression(geometry, rec: Recording) -> tuple[np.ndarray, np.ndarray]:
     """(A (6N, 11), y (6N,)): the regressor rows and the actuators' wrench (body frame)."""
-    from app.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation
+    from app.model.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation
 
     dt = float(rec.t[1] - rec.t[0])
     guess = geometry.home
@@ -207,15 +207,14 @@ def record(device, desc, duration: float, pose_fn=None) -> Recording:
 
     pose_fn() -> pose (6,) for the watchdog: by default FK of the measured legs."""
     from app.control.controllers import make_controller
-    from app.control.gains import PRESETS
-    from app.control.tracking import run_tracking
-    from app.dynamics import nominal_model
-    from app.kinematics import StewartGeometry
+    from app.control.gains import GAIN_PRESETS
+    from app.haptics.tracking import run_tracking
+    from app.model.dynamics import nominal_model
     from app.research.runs import SafeStop, stroke_of, watchdog
 
-    geometry = StewartGeometry.from_description(desc)
+    geometry = desc.geometry()
     ex = safe_excitation(geometry, desc, duration)
-    controller = make_controller("proposed", PRESETS["simulation"],
+    controller = make_controller("proposed", GAIN_PRESETS["simulation"],
                                  nominal_model(desc, "identified"), device.period,
                                  leg_force_limit=desc.actuator.max_force)
     if pose_fn is None:

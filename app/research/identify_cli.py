@@ -27,11 +27,10 @@ def register(sub) -> None:
 
 
 def cmd_identify(args) -> int:
-    from app.config import MAX_DURATION_S, MAX_SEED
-    from app.device_file import DeviceDescription
+    from app.devices.description import DeviceDescription
     from app.devices.factory import device_from_args
-    from app.kinematics import StewartGeometry
     from app.research.identify import SETTLE_S, IdentifyError, fit, record
+    from sim.table import MAX_DURATION_S, MAX_SEED
 
     if not 2 * SETTLE_S < args.duration <= MAX_DURATION_S:  # NaN fails too
         raise InputError(f"--duration must be in ({2 * SETTLE_S:g}, {MAX_DURATION_S:g}] s (the "
@@ -64,7 +63,7 @@ def cmd_identify(args) -> int:
     finally:
         device.forces_off()
         device.close()
-    model = fit(StewartGeometry.from_description(desc), rec)
+    model = fit(desc.geometry(), rec)
     out.write_text(model.to_toml())
     print(f"mass {model.mass:.4f} +- {model.mass_std:.2g} kg; COM "
           + ", ".join(f"{1000 * c:.2f}" for c in model.com) + " mm (+- "

@@ -3,8 +3,8 @@ scenarios write them) or gain keys at the top level."""
 
 from __future__ import annotations
 
-from app.config import Table, load_toml
 from app.control.gains import GAIN_NAMES
+from sim.table import Table, load_toml
 
 
 def read_overrides_table(t: Table) -> dict:

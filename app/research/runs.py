@@ -17,8 +17,8 @@ import math
 import numpy as np
 
 from app.control.faults import Disturbance, FaultSet, LegFault, Signal, resolve_faults
-from app.control.tracking import AXES, eq38
 from app.haptics.safety import SafetyConfig
+from app.haptics.tracking import AXES, eq38
 from app.research.run_config import FaultDraw, RunConfig
 
 CHECK_EVERY_S = 0.01          # watchdog period [s of simulated time]
@@ -56,9 +56,9 @@ def plant_description(desc, payload_pct: float, com_offset_mm: float):
 
 
 def gains_of(config: RunConfig):
-    from app.control.gains import PRESETS
+    from app.control.gains import GAIN_PRESETS
 
-    return PRESETS[config.preset].replace(**dict(config.overrides))
+    return GAIN_PRESETS[config.preset].replace(**dict(config.overrides))
 
 
 def watchdog(pose_fn, geometry, stroke: tuple[float, float], reference=eq38,
@@ -93,7 +93,7 @@ def stroke_of(desc) -> tuple[float, float]:
 
 
 def nominal_for(config: RunConfig, desc):
-    from app.dynamics import nominal_model
+    from app.model.dynamics import nominal_model
 
     return nominal_model(desc, config.nominal, model_file=config.nominal_file)
 
@@ -101,15 +101,14 @@ def nominal_for(config: RunConfig, desc):
 def run(config: RunConfig, desc=None) -> dict:
     """Run `config`; return its row: factor columns, metrics, outcome, simulated time [s]."""
     from app.control.controllers import make_controller
-    from app.control.metrics import onsets_of, tracking_metrics
-    from app.control.tracking import run_tracking
-    from app.device_file import DeviceDescription
+    from app.control.metrics import onsets_of
+    from app.devices.description import DeviceDescription
     from app.devices.simulated import SimulatedDevice
-    from app.kinematics import StewartGeometry
+    from app.haptics.tracking import run_tracking
 
     desc = desc or DeviceDescription.default()
     plant = plant_description(desc, config.payload_pct, config.com_offset_mm)
-    geometry = StewartGeometry.from_description(desc)
+    geometry = desc.geometry()
     device = SimulatedDevice(plant, seed=config.seed, ft_noise=False,
                              leg_noise_counts=config.leg_noise_counts)
     controller = make_controller(config.controller, gains_of(config), nominal_for(config, desc),
@@ -131,6 +130,6 @@ def run(config: RunConfig, desc=None) -> dict:
     onsets = tuple(t for t in onsets_of(faults) if t < config.duration)
     mae = result.mae()
     row.update({f"mae_{a}": mae[a] for a in AXES})
-    row.update({k: float(v) for k, v in tracking_metrics(result, onsets).items()})
+    row.update({k: float(v) for k, v in result.metrics(onsets).items()})
     row.update(outcome="ok", simulated_s=config.duration)
     return row

@@ -175,11 +175,10 @@ def inertia_ratios(desc, nominal: str, model_file=None, effectiveness: float = 1
                    ) -> dict[str, float]:
     """kappa per axis: the nominal model's diagonal mass over the plant's (the whole
     mechanism linearized at home, MuJoCo), times the actuators' effectiveness."""
-    from app.control.tracking import AXES
-    from app.dynamics import nominal_model
-    from app.kinematics import StewartGeometry
+    from app.haptics.tracking import AXES
+    from app.model.dynamics import nominal_model
 
-    home = StewartGeometry.from_description(desc).home
+    home = desc.geometry().home
     plant = nominal_model(desc, "identified").terms(home, np.zeros(6))[0]
     model = nominal_model(desc, nominal, model_file=model_file).terms(home, np.zeros(6))[0]
     return {a: effectiveness * float(model[i, i] / plant[i, i]) for i, a in enumerate(AXES)}

@@ -10,7 +10,7 @@ DEFAULT_PERIOD = 0.001  # [s], the device's 1 kHz control loop
 
 
 def register(sub) -> None:
-    from app.dynamics import NOMINAL_MODELS
+    from app.model.dynamics import NOMINAL_MODELS
     from app.research.stability import SUPPORTED
 
     p = sub.add_parser("analyze", help="stability of the sampled control loop, linearized near "
@@ -32,8 +32,8 @@ def register(sub) -> None:
 
 
 def cmd_analyze(args) -> int:
-    from app.control.gains import PRESETS, GainsError
-    from app.device_file import DeviceDescription
+    from app.control.gains import GAIN_PRESETS, GainsError
+    from app.devices.description import DeviceDescription
     from app.research.overrides_file import load_overrides
     from app.research.stability import SUPPORTED, analyze, decay_rate, inertia_ratios
 
@@ -47,10 +47,10 @@ def cmd_analyze(args) -> int:
         raise InputError(f"{args.overrides}: controller.name: the analysis covers "
                          f"{', '.join(SUPPORTED)}, not {controller!r}")
     preset = args.preset or meta.get("preset", "simulation")
-    if preset not in PRESETS:
-        raise InputError(f"--preset: unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+    if preset not in GAIN_PRESETS:
+        raise InputError(f"--preset: unknown preset {preset!r}; known: {', '.join(GAIN_PRESETS)}")
     try:
-        gains = PRESETS[preset].replace(**overrides)
+        gains = GAIN_PRESETS[preset].replace(**overrides)
     except GainsError as exc:
         raise InputError(f"{args.overrides}: {exc}") from None
     desc = (DeviceDescription.from_file(args.device_file) if args.device_file

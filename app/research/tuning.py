@@ -35,7 +35,7 @@ def score(row: dict, objective: Objective) -> float:
     if row["outcome"] != "ok":
         ran = min(max(row["simulated_s"] / row["duration_s"], 0.0), 1.0)
         return objective.failure * (2.0 - ran)
-    from app.control.tracking import AXES
+    from app.haptics.tracking import AXES
 
     mae = sum(row[f"mae_{a}"] for a in AXES) * MAE_SCALE
     value = (objective.mae * mae + objective.chattering * row["chattering_n_per_s"]
@@ -80,11 +80,11 @@ def training_configs(spec: TuningSpec, gains: dict) -> list[RunConfig]:
 
 def precheck(spec: TuningSpec, gains: dict, kappas: dict[str, float]):
     """The stability analysis of a candidate (None when the spec does not ask for it)."""
-    from app.control.gains import PRESETS, GainsError
+    from app.control.gains import GAIN_PRESETS, GainsError
     from app.research.stability import analyze
 
     try:
-        g = PRESETS[spec.preset].replace(**gains)
+        g = GAIN_PRESETS[spec.preset].replace(**gains)
     except GainsError:
         return None
     return analyze(spec.controller, g, PERIOD_S, kappas)
@@ -103,7 +103,7 @@ def spec_objective(spec: TuningSpec, run_fn: Callable[[RunConfig], dict] | None 
     run_fn = run_fn or run
     kappas = None
     if spec.precheck:
-        from app.device_file import DeviceDescription
+        from app.devices.description import DeviceDescription
 
         kappas = inertia_ratios(DeviceDescription.default(), spec.task.nominal,
                                 spec.task.nominal_file)

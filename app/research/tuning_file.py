@@ -39,7 +39,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from app.config import Table, load_toml
 from app.research.campaign_file import (
     DrawPlan,
     TaskSpec,
@@ -47,6 +46,7 @@ from app.research.campaign_file import (
     parse_sampling,
     parse_task,
 )
+from sim.table import Table, load_toml
 
 SAMPLERS = ("tpe", "cmaes")
 
@@ -129,14 +129,14 @@ def _plan(t: Table, base: Path, inherit: tuple | None = None) -> DrawPlan:
 
 
 def parse_tuning(doc: Table, base: Path = Path(".")) -> TuningSpec:
-    from app.control.gains import PRESETS
+    from app.control.gains import GAIN_PRESETS
     from app.research.stability import SUPPORTED
 
     name = doc.string("name", "study")
     task = parse_task(doc.table("task"), base)
     c = doc.table("controller")
     controller = c.string("name", choices=tuple(SUPPORTED))
-    preset = c.string("preset", "simulation", choices=tuple(PRESETS))
+    preset = c.string("preset", "simulation", choices=tuple(GAIN_PRESETS))
     c.finish()
     space = _space(doc.table("gains"))
     tr = doc.table("training")

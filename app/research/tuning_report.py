@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from app.control.tracking import AXES
+from app.haptics.tracking import AXES
 from app.research.campaign_file import draw_config, draws
 from app.research.runs import run
 from app.research.stats import mean_ci
@@ -52,14 +52,15 @@ def held_out_rows(spec: TuningSpec, best: dict, executor) -> dict[str, list[dict
 
 
 def stability_of(spec: TuningSpec, preset: str, overrides: tuple):
-    from app.control.gains import PRESETS
-    from app.device_file import DeviceDescription
+    from app.control.gains import GAIN_PRESETS
+    from app.devices.description import DeviceDescription
     from app.research.stability import analyze, inertia_ratios
     from app.research.tuning import PERIOD_S
 
     kappas = inertia_ratios(DeviceDescription.default(), spec.task.nominal,
                             spec.task.nominal_file)
-    return analyze(spec.controller, PRESETS[preset].replace(**dict(overrides)), PERIOD_S, kappas)
+    gains = GAIN_PRESETS[preset].replace(**dict(overrides))
+    return analyze(spec.controller, gains, PERIOD_S, kappas)
 
 
 def comparison_table(spec: TuningSpec, best: dict, rows: dict[str, list[dict]]) -> list[str]:
@@ -187,12 +188,12 @@ def report_markdown(spec: TuningSpec, study, best: dict, comparison: list[str],
              f"Best objective {study.best_value:.6g} (trial {study.best_trial.number}):", "",
              "| gain | tuned | range | " + " | ".join(f"`{p}`" for p in COMPARED_PRESETS) + " |",
              "|---|---|---|" + "---|" * len(COMPARED_PRESETS)]
-    from app.control.gains import PRESETS
+    from app.control.gains import GAIN_PRESETS
 
     for g in spec.space:
         lines.append(f"| {g.name} | {best[g.name]:.5g} | {g.low:g}-{g.high:g}"
                      f"{' (log)' if g.log else ''} | "
-                     + " | ".join(f"{getattr(PRESETS[p], g.name)}" for p in COMPARED_PRESETS)
+                     + " | ".join(f"{getattr(GAIN_PRESETS[p], g.name)}" for p in COMPARED_PRESETS)
                      + " |")
     lines += ["", "![optimization history](history.png)", ""]
     if imp:

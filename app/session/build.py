@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from app.device import HapticDevice
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
 from app.devices.factory import DEFAULT_BAUD, open_device
-from app.haptics.stack import HapticConfig
+from app.devices.haptic_device import HapticDevice
+from app.haptics.build import HapticConfig
 from app.session.engine import SessionEngine, faults_from
 from app.session.operators import ReplayOperator
 from app.session.scenario import Scenario
@@ -13,7 +13,7 @@ from app.teleop.feedback import FeedbackConfig
 from app.teleop.mapping import HandleMapping
 from app.teleop.pilot import Pilot, PilotConfig
 from app.teleop.pilot_operator import PilotOperator
-from app.teleop.world_file import load_world
+from sim.world_file import load_world
 
 
 def description_of(scenario: Scenario) -> DeviceDescription:

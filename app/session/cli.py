@@ -58,7 +58,7 @@ def _run(args) -> int:
                              f"s, got {args.duration:g}")
         changes["duration"] = args.duration
     if args.period is not None:
-        from app.device import check_period
+        from app.devices.haptic_device import check_period
 
         changes["device"] = _with_period(scenario, check_period(args.period, "--period"))
     if args.no_viser:
@@ -105,7 +105,7 @@ def _with_period(scenario, period: float):
     """The scenario's device choice with the control period [s] given on the command line."""
     import dataclasses
 
-    from app.device import PERIOD_SIM_ONLY
+    from app.devices.haptic_device import PERIOD_SIM_ONLY
     from app.errors import InputError
 
     if scenario.device.backend != "sim":

@@ -26,18 +26,18 @@ import numpy as np
 
 from app.control.controllers import DISPLAY_NAMES
 from app.control.faults import NO_FAULTS, FaultSet, LegFault, Signal
-from app.control.gains import PRESETS as GAIN_PRESETS
+from app.control.gains import GAIN_PRESETS
 from app.control.metrics import MetricsAccumulator, onsets_of
-from app.device import HapticDevice
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
+from app.devices.haptic_device import HapticDevice
+from app.haptics.build import HapticConfig, build_controller, build_loop
 from app.haptics.operators import LiveHand
-from app.haptics.stack import HapticConfig, build_controller, build_loop
-from app.session.snapshot import Snapshot
+from app.recording.snapshot import Snapshot
 from app.teleop.feedback import FeedbackConfig, FeedbackRenderer
 from app.teleop.mapping import HandleMapping
 from app.teleop.mission import Mission
-from app.teleop.world_sim import WorldSim, WorldSimConfig
 from sim.world import WorldSpec
+from sim.world_sim import WorldSim, WorldSimConfig
 
 READY, RUNNING, PAUSED, STOPPED, DONE = "ready", "running", "paused", "stopped", "done"
 

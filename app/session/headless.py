@@ -10,13 +10,13 @@ length) and finishes when it ends or is interrupted:
   never came is null), safety outcome, and the wall-clock figures
   realtime_factor and wall_time_s (the only ones that differ between runs of
   the same scenario and seed);
-- timeseries.csv (`app.session.recording.COLUMNS`) and operator.npz (for replay);
+- timeseries.csv (`app.recording.timeseries.COLUMNS`) and operator.npz (for replay);
 - teleop.png (handle x/y and contact force over time, like the thesis's
   Figure 24) and path.png (the robot's path on the map);
 - session.viser, a recording that plays back in the browser
   (`haptic-teleop playback DIR`; subsampled for long runs, see
-  `app.session.viser_recording`);
-- session.mcap with `record_mcap` (`app.session.mcap_recording`), for Foxglove.
+  `app.recording.viser_file`);
+- session.mcap with `record_mcap` (`app.recording.mcap_file`), for Foxglove.
 """
 
 from __future__ import annotations
@@ -33,11 +33,11 @@ from app.control.metrics import json_safe
 from app.errors import InputError, Interrupted
 from app.interrupts import catch_interrupts
 from app.output_paths import check_output_dir
+from app.recording.mcap_file import McapRecorder
+from app.recording.timeseries import PLOT_COLUMNS, Recorder
+from app.recording.viser_file import ViserRecording, frame_ticks
 from app.session.build import build_engine
-from app.session.mcap_recording import McapRecorder
-from app.session.recording import PLOT_COLUMNS, Recorder
 from app.session.scenario import Scenario
-from app.session.viser_recording import ViserRecording, frame_ticks
 
 WALL_CLOCK_METRICS = ("realtime_factor", "wall_time_s")
 PACED_NICE = -10  # a paced run's loop thread [nice]

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from app.session.recording import COLUMNS
-from app.session.recording import column as _column
+from app.recording.timeseries import COLUMNS
+from app.recording.timeseries import column as _column
 
 
 def _pyplot():

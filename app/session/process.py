@@ -85,7 +85,7 @@ def dispatch(engine, msg: dict, spec: EngineSpec):
 
     Bad commands become an `error: ...` event in the snapshot, never a crash.
     """
-    from app.control.faults import PRESETS as FAULT_PRESETS
+    from app.control.faults import FAULT_PRESETS
 
     cmd, args = msg.get("cmd"), {k: v for k, v in msg.items() if k != "cmd"}
     try:

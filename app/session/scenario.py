@@ -32,15 +32,11 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from app.config import MAX_DURATION_S, MAX_SEED, Table, load_toml
 from app.control.controllers import DISPLAY_NAMES
-from app.control.faults import NO_FAULTS, FaultSet, load_faults
-from app.control.faults import PRESETS as FAULT_PRESETS
-from app.control.gains import PRESETS as GAIN_PRESETS
-from app.control.gains import Gains, parse_controller_table
-from app.device import PERIOD_RANGE_S, PERIOD_SIM_ONLY
-from app.device_file import PAYLOADS
-from app.dynamics import NOMINAL_MODELS
+from app.control.faults import FAULT_PRESETS, NO_FAULTS, FaultSet, load_faults
+from app.control.gains import GAIN_PRESETS, Gains, parse_controller_table
+from app.devices.description import PAYLOADS
+from app.devices.haptic_device import PERIOD_RANGE_S, PERIOD_SIM_ONLY
 from app.errors import InputError
 from app.haptics.signals import (
     WRENCH_COLUMNS,
@@ -52,8 +48,10 @@ from app.haptics.signals import (
     Step,
     read_csv_channels,
 )
-from app.teleop.world_file import shipped_worlds
+from app.model.dynamics import NOMINAL_MODELS
 from drivers.mightyzap import ECHO_MODES
+from sim.table import MAX_DURATION_S, MAX_SEED, Table, load_toml
+from sim.world_file import shipped_worlds
 
 OPERATOR_TYPES = ("pilot", "profile", "replay", "none")
 BACKENDS = ("sim", "emulated", "real")

@@ -31,7 +31,7 @@ def check_scenario(path: str | Path) -> Scenario:
     """
     from app.session.build import description_of, make_operator
     from app.teleop.mapping import HandleMapping
-    from app.teleop.world_file import load_world
+    from sim.world_file import load_world
 
     scenario = load_scenario(path)
     description_of(scenario)

@@ -9,14 +9,14 @@ import json
 import math
 from pathlib import Path
 
-from app.config import MAX_SEED
 from app.errors import InputError
 from app.output_paths import check_output_file
-from app.teleop.world_file import load_world, shipped_worlds
 from sim.lidar import Lidar, LidarConfig
 from sim.raycast import RayCaster
 from sim.robot import RobotConfig
+from sim.table import MAX_SEED
 from sim.world import BOUNDARY, WorldSpec, clearance, signed_distances, world_geometry
+from sim.world_file import load_world, shipped_worlds
 
 IMAGE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg")  # what `world show` can write
 

@@ -21,18 +21,17 @@ import time
 import viser
 
 from app.errors import InputError
+from app.scene.view import SceneView
 from app.session.build import description_of
 from app.session.scenario import default_scenario, load_scenario
-from app.teleop.world_file import load_world
-from app.ui.control import ControlLock, WidgetGate
+from app.ui.control_lock import ControlLock, WidgetGate
 from app.ui.hand import HandInput
 from app.ui.minimap import Minimap
 from app.ui.panel import Panel
 from app.ui.plots import Plots
 from app.ui.record import Recorder
-from app.ui.scene import SceneView
 from app.ui.views import CameraViews
-from sim.errors import SimInputError
+from sim.world_file import load_world
 
 
 class UiApp:
@@ -109,12 +108,11 @@ class UiApp:
 
     def restart_engine(self, client=None) -> None:
         """A fresh engine process (blocks this callback's thread while it starts)."""
-        from app.cli import INPUT_ERRORS
 
         self.engine_down = "restarting"
         try:
             self.engine.restart()
-        except (*INPUT_ERRORS, RuntimeError) as exc:
+        except (InputError, RuntimeError) as exc:
             self.engine_down = f"did not restart ({exc})"
             if client is not None:
                 client.add_notification("Engine", f"restart failed: {exc}", color="red",
@@ -188,7 +186,7 @@ class UiApp:
     def _switch_world(self, name: str) -> None:
         try:
             world = load_world(name)
-        except (InputError, SimInputError):
+        except InputError:
             return   # a scenario's own world file: keep drawing the last one
         self.scene.set_world(world)
         self.minimap.set_world(world)

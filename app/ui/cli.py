@@ -53,7 +53,7 @@ def check_args(args: argparse.Namespace) -> None:
     except ValueError:
         if args.host != "localhost":
             raise InputError(f"--host {args.host!r}: not an IP address") from None
-    from app.teleop.world_file import load_world
+    from sim.world_file import load_world
 
     load_world(args.world)
     if args.scenario:
@@ -103,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"haptic-teleop: warning: {warning}")
     options = device_options(args)   # bus echo and gaps included
     if args.period is not None:
-        from app.device import PERIOD_SIM_ONLY, check_period
+        from app.devices.haptic_device import PERIOD_SIM_ONLY, check_period
 
         if args.device != "sim":
             raise InputError(f"--period: {PERIOD_SIM_ONLY}")

@@ -1,6 +1,6 @@
 """`ui --foxglove [PORT]`: the session's Foxglove topics live, over foxglove-sdk's WebSocket server.
 
-The same topics as `session.mcap` (`app.session.foxglove_topics`), one frame per
+The same topics as `session.mcap` (`app.recording.foxglove_topics`), one frame per
 UI frame (about 30 Hz) and each new scan, in a foxglove context of its own.
 Bound to the UI's host (127.0.0.1 by default). Open Foxglove, "Open connection",
 `ws://127.0.0.1:PORT`.
@@ -11,7 +11,7 @@ from __future__ import annotations
 import foxglove
 
 from app.errors import InputError
-from app.session.foxglove_topics import FoxgloveTopics
+from app.recording.foxglove_topics import FoxgloveTopics
 
 DEFAULT_PORT = 8765     # Foxglove's usual WebSocket port
 

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from app.ui.scene import scan_points
+from app.scene.view import scan_points
 from sim.world import Box, Cylinder, Wall, WorldSpec
 
 WIDTH_PX = 240

@@ -15,10 +15,10 @@ from pathlib import Path
 import viser
 
 from app.control.controllers import DISPLAY_NAMES
-from app.control.faults import PRESETS as FAULT_PRESETS
-from app.control.gains import PRESETS as GAIN_PRESETS
+from app.control.faults import FAULT_PRESETS
+from app.control.gains import GAIN_PRESETS
 from app.errors import InputError
-from app.teleop.world_file import shipped_worlds
+from sim.world_file import shipped_worlds
 
 CONTROLLER_KEYS = {v: k for k, v in DISPLAY_NAMES.items()}
 
@@ -216,7 +216,6 @@ class Panel:
 
     def _run_scenario(self, event) -> None:
         """Validated here, in the UI process: a bad file never reaches the engine."""
-        from app.cli import INPUT_ERRORS
         from app.session.scenario_check import check_scenario
 
         if not self.app.lock.allowed(event.client_id):
@@ -225,7 +224,7 @@ class Panel:
         try:
             path = check_scenario_path(self._v(self.scenario_path))
             check_scenario(path)
-        except INPUT_ERRORS as exc:
+        except InputError as exc:
             if event.client is not None:
                 event.client.add_notification("Scenario", str(exc), color="red",
                                               auto_close_seconds=5.0)

@@ -53,7 +53,7 @@ class Recorder:
         return self.serializer is not None
 
     def start(self) -> None:
-        from app.session.mcap_recording import McapBuffer
+        from app.recording.mcap_file import McapBuffer
 
         with self._lock:
             self.serializer = self.server.get_scene_serializer()

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import threading
 
-from app.ui.scene import SceneView, camera_presets, driver_camera
+from app.scene.view import SceneView, camera_presets, driver_camera
 
 DRIVER = "Driver"
 

@@ -18,12 +18,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
 from app.errors import InputError
 from app.session.scenario import load_scenario
-from app.teleop.world_file import load_world
 from sim.mjcf import build_mjcf
 from sim.world import world_geometry
+from sim.world_file import load_world
 from tests.app.bad_inputs_support import edited, thesis_device, toml_dumps, world_doc
 
 SETTINGS = settings(max_examples=120, deadline=None, derandomize=True,

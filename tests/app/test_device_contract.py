@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from app.device import HapticDevice, WrenchReading
+from app.devices.haptic_device import HapticDevice, WrenchReading
 from app.devices.ideal import IdealDevice
 from app.devices.simulated import SimulatedDevice
 

@@ -43,7 +43,7 @@ EVERY = 10       # ticks between stored samples
 
 def fine_description():
     """The default device with fine encoders and F/T resolution (see the docstring)."""
-    from app.device_file import DeviceDescription
+    from app.devices.description import DeviceDescription
 
     desc = DeviceDescription.default()
     return dataclasses.replace(
@@ -52,41 +52,39 @@ def fine_description():
 
 
 def shifted(name: str):
-    from app.control.faults import PRESETS as FAULTS
-    from app.control.faults import FaultSet
+    from app.control.faults import FAULT_PRESETS, FaultSet
 
-    f = FAULTS[name]
+    f = FAULT_PRESETS[name]
     return FaultSet(tuple(dataclasses.replace(leg, start=ONSET) for leg in f.legs), f.name)
 
 
 def tracking(controller: str, preset: str, duration: float = DURATION) -> dict:
     from app.control.controllers import make_controller
     from app.control.faults import Disturbance
-    from app.control.gains import PRESETS as GAINS
-    from app.control.tracking import run_tracking
+    from app.control.gains import GAIN_PRESETS
     from app.devices.simulated import SimulatedDevice
-    from app.dynamics import nominal_model
-    from app.kinematics import StewartGeometry
+    from app.haptics.tracking import run_tracking
+    from app.model.dynamics import nominal_model
 
     desc = fine_description()
     device = SimulatedDevice(desc, ft_noise=False)
-    ctrl = make_controller(controller, GAINS["simulation"], nominal_model(desc, "rigid-top"),
+    ctrl = make_controller(controller, GAIN_PRESETS["simulation"], nominal_model(desc, "rigid-top"),
                            device.period, leg_force_limit=desc.actuator.max_force)
-    r = run_tracking(device, ctrl, StewartGeometry.from_description(desc), duration,
+    r = run_tracking(device, ctrl, desc.geometry(), duration,
                      faults=shifted(preset), disturbance=Disturbance())
     return {"pose": r.x_measured, "tau": r.tau_command, "tau_applied": r.tau_applied,
             "x2": r.x2_hat, "x3": r.x3_hat, "s": r.s}
 
 
 def haptic(controller: str, preset: str, disturbance: bool = False) -> dict:
-    from app.control.gains import PRESETS as GAINS
+    from app.control.gains import GAIN_PRESETS
     from app.devices.simulated import SimulatedDevice
-    from app.haptics.stack import HapticConfig, build_loop
-    from app.haptics.table9 import Table9Settings, operator
+    from app.haptics.build import HapticConfig, build_loop
+    from app.reproduce.table9 import Table9Settings, operator
 
     desc = fine_description()
     device = SimulatedDevice(desc, seed=9)
-    config = HapticConfig(controller=controller, gains=GAINS["simulation"],
+    config = HapticConfig(controller=controller, gains=GAIN_PRESETS["simulation"],
                           faults=shifted(preset), disturbance=disturbance)
     loop = build_loop(device, desc, config, operator=operator(Table9Settings()))
     loop.reset()

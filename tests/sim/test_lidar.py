@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from app.teleop.world_file import load_world, shipped_worlds
 from sim.lidar import Lidar, LidarConfig
 from sim.raycast import RayCaster
 from sim.world import (
@@ -19,6 +18,7 @@ from sim.world import (
     build_space,
     world_geometry,
 )
+from sim.world_file import load_world, shipped_worlds
 
 RNG_SEED = 20240501
 

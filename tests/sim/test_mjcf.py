@@ -9,7 +9,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
 from sim.mjcf import build_mjcf
 
 # The thesis device's MJCF as the former string-formatting builder wrote it.

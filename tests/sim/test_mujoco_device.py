@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from app.kinematics import rotation
+from app.model.kinematics import rotation
 from sim.mujoco_device import MujocoDevice
 from tests.conftest import thesis_trajectory
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from sim.errors import SimInputError
+from sim.errors import InputError
 from sim.world import (
     BOUNDARY,
     CATEGORY_OBSTACLE,
@@ -79,7 +79,7 @@ def test_space_holds_every_primitive_as_an_obstacle():
      "route.waypoints\\[0\\]: \\(3.1, 3\\) is inside obstacle\\[0\\] \\(cylinder\\)"),
 ])
 def test_undrivable_worlds_are_rejected_with_the_field_named(world, message):
-    with pytest.raises(SimInputError, match="^t.toml: " + message):
+    with pytest.raises(InputError, match="^t.toml: " + message):
         validate_world(world, 0.105)
 
 

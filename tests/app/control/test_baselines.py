@@ -9,10 +9,10 @@ import pytest
 
 from app.control.baselines import BASELINES, ComputedTorque, SuperTwisting
 from app.control.controllers import DISPLAY_NAMES, make_controller
-from app.control.gains import PRESETS
-from app.control.reproduce import TableSettings, run_table_controller
-from app.dynamics import NominalDynamics
+from app.control.gains import GAIN_PRESETS
 from app.errors import InputError
+from app.model.dynamics import NominalDynamics
+from app.reproduce.tables import TableSettings, run_table_controller
 
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 MODEL = NominalDynamics(0.145, (2.96e-4, 2.96e-4, 5.89e-4))
@@ -20,13 +20,13 @@ MODEL = NominalDynamics(0.145, (2.96e-4, 2.96e-4, 5.89e-4))
 
 def test_make_controller_finds_the_baselines_and_names_them():
     for name, cls in (("computed-torque", ComputedTorque), ("super-twisting", SuperTwisting)):
-        c = make_controller(name, PRESETS["simulation"], MODEL, 1e-3, leg_force_limit=34.0)
+        c = make_controller(name, GAIN_PRESETS["simulation"], MODEL, 1e-3, leg_force_limit=34.0)
         assert isinstance(c, cls) and c.name == name
         assert c.display_name == DISPLAY_NAMES[name]
     assert set(BASELINES) <= set(DISPLAY_NAMES)
     with pytest.raises(InputError, match="unknown controller 'pid'; known: .*computed-torque, "
                                          "super-twisting"):
-        make_controller("pid", PRESETS["simulation"], MODEL, 1e-3)
+        make_controller("pid", GAIN_PRESETS["simulation"], MODEL, 1e-3)
 
 
 def _step(c, pose, xd, ad=None):
@@ -35,7 +35,7 @@ def _step(c, pose, xd, ad=None):
 
 
 def test_computed_torque_is_pd_plus_model_feedforward():
-    g = PRESETS["simulation"]
+    g = GAIN_PRESETS["simulation"]
     c = make_controller("computed-torque", g, MODEL, 1e-3)
     pose = np.array([0.0, 0.0, 0.26, 0.0, 0.0, 0.0])
     c.reset(pose)
@@ -51,7 +51,7 @@ def test_computed_torque_is_pd_plus_model_feedforward():
 
 
 def test_super_twisting_integrates_the_sign_and_not_while_saturated():
-    g = PRESETS["simulation"]
+    g = GAIN_PRESETS["simulation"]
     c = make_controller("super-twisting", g, MODEL, 1e-3, leg_force_limit=1e6)
     pose = np.array([0.0, 0.0, 0.26, 0.0, 0.0, 0.0])
     c.reset(pose)
@@ -101,9 +101,9 @@ def test_baselines_track_eq38_without_faults_and_degrade_under_them(runs, name):
 
 
 def test_a_scenario_selects_a_baseline_and_the_bare_payload():
-    from app.config import Table
     from app.session.build import description_of
     from app.session.scenario import parse_scenario
+    from sim.table import Table
 
     data = {"device": {"payload": "bare"}, "controller": {"name": "super-twisting"}}
     scenario = parse_scenario(Table(data, "s.toml"))

@@ -7,12 +7,12 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from app.control.controllers import CONTROLLERS, ControlOutput, make_controller
-from app.control.gains import PRESETS
+from app.control.gains import GAIN_PRESETS
 from app.control.surface import equivalent_acceleration, surface
-from app.dynamics import ConstantDynamics
 from app.errors import InputError
+from app.model.dynamics import ConstantDynamics
 
-G = PRESETS["simulation"]
+G = GAIN_PRESETS["simulation"]
 small = st.floats(min_value=-0.5, max_value=0.5, allow_nan=False)
 
 

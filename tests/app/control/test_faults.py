@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from app.control.faults import PRESETS, Disturbance, LegFault, Signal, load_faults, sin
+from app.control.faults import FAULT_PRESETS, Disturbance, LegFault, Signal, load_faults, sin
 from app.errors import InputError
 
-SIM = PRESETS["simulation"]
+SIM = FAULT_PRESETS["simulation"]
 
 
 def test_simulation_preset_values():
@@ -28,7 +28,7 @@ def test_simulation_preset_values():
 
 
 def test_haptic_preset_clips_rho_to_zero():
-    hap = PRESETS["haptic"]
+    hap = FAULT_PRESETS["haptic"]
     t = 11.5  # sin(pi t) = -1: rho2 = 0.2 - 0.3 = -0.1, read as 0
     st = hap.state(t)
     assert st.faulty_legs == (2, 4, 6)

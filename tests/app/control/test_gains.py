@@ -3,28 +3,28 @@
 import numpy as np
 import pytest
 
-from app.config import Table
 from app.control.controllers import CONTROLLERS, DISPLAY_NAMES
-from app.control.gains import PRESETS, GainsError, parse_controller_table
+from app.control.gains import GAIN_PRESETS, GainsError, parse_controller_table
 from app.control.observers import ESO1, ObserverError, eso1_hurwitz_problem
 from app.errors import InputError
+from sim.table import Table
 
 
 def test_presets_follow_the_tables():
-    sim, exp = PRESETS["simulation"], PRESETS["experiment"]
+    sim, exp = GAIN_PRESETS["simulation"], GAIN_PRESETS["experiment"]
     assert (sim.k1, sim.k2, sim.mu, sim.r, sim.w1, sim.w2) == (5, 2000, 0.005, 1.1, 0.8, 1.1)
     assert (exp.k1, exp.k2, exp.mu) == (0.1, 400, 0.09)
     assert sim.pq == pytest.approx(21 / 19) and sim.lh == pytest.approx(27 / 19)
 
 
 def test_replace_validates():
-    assert PRESETS["simulation"].replace(k2=1500).k2 == 1500
+    assert GAIN_PRESETS["simulation"].replace(k2=1500).k2 == 1500
     with pytest.raises(GainsError, match="unknown gain 'k9'"):
-        PRESETS["simulation"].replace(k9=1)
+        GAIN_PRESETS["simulation"].replace(k9=1)
     with pytest.raises(GainsError, match="1 < p/q < 2"):
-        PRESETS["simulation"].replace(p=19, q=21)
+        GAIN_PRESETS["simulation"].replace(p=19, q=21)
     with pytest.raises(GainsError, match="positive odd integer"):
-        PRESETS["simulation"].replace(h=20)
+        GAIN_PRESETS["simulation"].replace(h=20)
 
 
 def table(data):
@@ -62,20 +62,20 @@ def test_registry_names():
 
 
 def test_nftsmc_velocity_filter_follows_a_mu_override_unless_set():
-    sim = PRESETS["simulation"]
+    sim = GAIN_PRESETS["simulation"]
     assert sim.velocity_filter_s == 0.005
     assert sim.replace(mu=0.01).velocity_filter_s == 0.01
     assert sim.replace(mu=0.01, eso2_alpha1=2.0).velocity_filter_s == 0.005
     assert sim.replace(velocity_tau=0.002).replace(mu=0.01).velocity_filter_s == 0.002
-    assert PRESETS["experiment"].velocity_filter_s == 0.09
-    adj = PRESETS["experiment-adjusted"]
+    assert GAIN_PRESETS["experiment"].velocity_filter_s == 0.09
+    adj = GAIN_PRESETS["experiment-adjusted"]
     assert (adj.k1, adj.k2, adj.mu, adj.velocity_filter_s) == (0.1, 400, 0.01, 0.01)
 
 
 def test_non_hurwitz_eso1_gains_are_refused_with_the_gains_named():
     with pytest.raises(GainsError, match="eso1_alpha3: gains alpha1 = 1, alpha2 = 1, alpha3 = 2 "
                                          "are not Hurwitz"):
-        PRESETS["simulation"].replace(eso1_alpha1=1.0, eso1_alpha2=1.0, eso1_alpha3=2.0)
+        GAIN_PRESETS["simulation"].replace(eso1_alpha1=1.0, eso1_alpha2=1.0, eso1_alpha3=2.0)
 
 
 def test_eso1_rejects_non_hurwitz_gains_and_accepts_stable_ones():

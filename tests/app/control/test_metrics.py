@@ -16,9 +16,8 @@ from app.control.metrics import (
     reaching_time,
     reaching_times,
     rms,
-    tracking_metrics,
 )
-from app.control.tracking import TrackingResult
+from app.haptics.tracking import TrackingResult
 
 
 def test_square_wave_chattering_is_twice_amplitude_times_switch_rate():
@@ -91,13 +90,13 @@ def test_tracking_metrics_has_all_keys_from_a_result():
     r = TrackingResult("x", t, z, z, z, False, tau, tau, s, z, x3, z, np.zeros(n, bool))
     faults = FaultSet((LegFault(1, start=0.25), LegFault(2, start=0.25)))
     assert onsets_of(faults) == (0.25,)
-    m = tracking_metrics(r, onsets_of(faults))
+    m = r.metrics(onsets_of(faults))
     assert tuple(m) == METRIC_KEYS
     assert all(isinstance(v, float) for v in m.values())
     assert m["chattering_n_per_s"] == pytest.approx(2.0 / dt)
     assert m["reaching_time_s"] == pytest.approx(math.log(100) / 20, abs=dt)
     assert m["eso_peak"] == 4.0
-    assert tracking_metrics(r)["eso_peak"] == 0.0
+    assert r.metrics()["eso_peak"] == 0.0
 
 
 def test_samples_after_a_safe_stop_are_left_out():

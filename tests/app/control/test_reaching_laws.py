@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from app.control import reaching_laws as rl
-from app.control.reproduce import FIG5_PARAMS, fig5_laws
+from app.reproduce.tables import FIG5_PARAMS, fig5_laws
 
 P = FIG5_PARAMS
 LAWS = fig5_laws()

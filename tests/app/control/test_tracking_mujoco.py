@@ -7,7 +7,7 @@ starting at rest at home, X_d(0) 20 mm away in y).
 import pytest
 
 from app.control.controllers import CONTROLLERS
-from app.control.reproduce import TableSettings, run_table_controller
+from app.reproduce.tables import TableSettings, run_table_controller
 
 SETTINGS = TableSettings(duration=12.0, plant="haptic", nominal="rigid-top")  # the bounds below
 TRANSLATION, ROTATION = ("x", "y", "z"), ("roll", "pitch", "yaw")

@@ -66,14 +66,14 @@ def test_the_compiled_core_reproduces_the_golden_trace(driver, controller, prese
 def test_f_d_enters_after_the_faults_not_through_the_actuators():
     """The named difference: tau_applied = (1 - rho) tau + bias + J^-T (-f_d)."""
     from app.control.faults import Disturbance
-    from app.control.gains import PRESETS as GAINS
+    from app.control.gains import GAIN_PRESETS
     from app.devices.simulated import SimulatedDevice
-    from app.haptics.stack import HapticConfig, build_loop
+    from app.haptics.build import HapticConfig, build_loop
 
     desc = G.fine_description()
     faults = G.shifted("haptic")
     loop = build_loop(SimulatedDevice(desc, seed=9), desc,
-                      HapticConfig(controller="proposed", gains=GAINS["simulation"],
+                      HapticConfig(controller="proposed", gains=GAIN_PRESETS["simulation"],
                                    faults=faults, disturbance=True))
     loop.reset()
     f_d = Disturbance()

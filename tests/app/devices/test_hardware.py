@@ -17,8 +17,8 @@ from app.devices.factory import (
 from app.devices.hardware import HardwareConfig, HardwareDevice, nominal_calibration
 from app.devices.virtual_legs import VirtualLegConfig, VirtualLegs
 from app.errors import DeviceError, InputError
+from app.haptics.build import HapticConfig, build_loop
 from app.haptics.safety import OFF, RUNNING
-from app.haptics.stack import HapticConfig, build_loop
 from drivers import ir_protocol as ir
 from drivers import mightyzap_model as mz
 from drivers.bus_timing import BACK_TO_BACK, CycleSpec, cycle_timing
@@ -147,10 +147,11 @@ def test_commanded_forces_go_out_as_goal_positions_and_goal_currents(device, des
     assert np.all(lengths > device.geometry.leg_lengths(device.geometry.home) + 1e-4)
     want = [c.counts(x) for c, x in zip(device.calibration, lengths)]
     emu = device.hardware
-    assert _wait(lambda: all(abs(emu.peek(i, ir.GOAL_POSITION) - w) <= 40
-                             for i, w in zip(device.ids, want)))
     current = mz.current_for_force_ma(abs(tau[0]) + device.config.force_margin_n)
-    assert [emu.peek(i, ir.GOAL_CURRENT) for i in device.ids] == [current] * 6
+    # the bus thread writes positions and currents in separate packets: wait for both
+    assert _wait(lambda: all(abs(emu.peek(i, ir.GOAL_POSITION) - w) <= 40
+                             and emu.peek(i, ir.GOAL_CURRENT) == current
+                             for i, w in zip(device.ids, want)))
 
 
 # -- rates --------------------------------------------------------------------------------

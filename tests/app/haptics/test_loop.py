@@ -1,13 +1,13 @@
 import numpy as np
 import pytest
 
-from app.control.faults import PRESETS as FAULTS
+from app.control.faults import FAULT_PRESETS
 from app.devices.ideal import IdealDevice
 from app.devices.simulated import SimulatedDevice
+from app.haptics.build import HapticConfig, build_loop
 from app.haptics.operators import HandConfig, VirtualHand
 from app.haptics.safety import HOLDING, OFF, RUNNING
 from app.haptics.signals import Channels, Constant, Step
-from app.haptics.stack import HapticConfig, build_loop
 
 HAND = HandConfig()
 TARGET = Channels((Step(0.010, 0.5),) + (Constant(),) * 5)  # +10 mm in x from 0.5 s
@@ -15,7 +15,8 @@ TARGET = Channels((Step(0.010, 0.5),) + (Constant(),) * 5)  # +10 mm in x from 0
 
 def run_hand(desc, controller, seconds=13.0, seed=0):
     device = SimulatedDevice(desc, seed=seed)
-    loop = build_loop(device, desc, HapticConfig(controller=controller, faults=FAULTS["haptic"]),
+    config = HapticConfig(controller=controller, faults=FAULT_PRESETS["haptic"])
+    loop = build_loop(device, desc, config,
                       operator=VirtualHand(TARGET, HAND))
     loop.reset()
     samples = [loop.tick() for _ in range(int(seconds / loop.dt))]

@@ -10,7 +10,7 @@ import pytest
 
 from app.cli import main
 from app.errors import InputError
-from app.research.model_file import load_model
+from app.model.model_file import load_model
 
 DEVICE = Path(__file__).resolve().parents[3] / "app" / "data" / "thesis_device.toml"
 HEAVIER_BY = 0.2  # [kg]
@@ -57,7 +57,7 @@ def test_estimated_mass_follows_the_handle_mass(models):
 
 
 def test_estimated_model_tracks_table9_like_identified(models):
-    from app.haptics.table9 import Table9Settings, run_one
+    from app.reproduce.table9 import Table9Settings, run_one
 
     runs = {nominal: run_one("proposed", "simulation", Table9Settings(
         duration=12.0, nominal=nominal, nominal_file=f)).summary()
@@ -87,10 +87,10 @@ def test_identify_bad_duration_exits_2(tmp_path, capsys):
 
 
 def test_scenario_and_reproduce_take_the_estimated_model(models, tmp_path, capsys):
-    from app.config import load_toml
-    from app.device_file import DeviceDescription
-    from app.haptics.stack import HapticConfig, build_controller
+    from app.devices.description import DeviceDescription
+    from app.haptics.build import HapticConfig, build_controller
     from app.session.scenario import parse_scenario
+    from sim.table import load_toml
 
     f = tmp_path / "s.toml"
     f.write_text(f'[controller]\nname = "proposed"\nnominal = "estimated"\n'

@@ -7,8 +7,8 @@ import json
 import pytest
 
 from app.cli import main
-from app.control.gains import PRESETS
-from app.device_file import DeviceDescription
+from app.control.gains import GAIN_PRESETS
+from app.devices.description import DeviceDescription
 from app.research.run_config import RunConfig
 from app.research.runs import run
 from app.research.stability import analyze, inertia_ratios
@@ -17,14 +17,14 @@ IDENTIFIED = {a: 1.0 for a in ("x", "y", "z", "roll", "pitch", "yaw")}
 
 
 def test_experiment_gains_are_unstable_and_simulation_gains_stable():
-    assert not analyze("proposed", PRESETS["experiment"], 1e-3, IDENTIFIED).stable
+    assert not analyze("proposed", GAIN_PRESETS["experiment"], 1e-3, IDENTIFIED).stable
     for name in ("proposed", "ftc-nftsmc1", "nftsmc"):
-        assert analyze(name, PRESETS["simulation"], 1e-3, IDENTIFIED).stable
+        assert analyze(name, GAIN_PRESETS["simulation"], 1e-3, IDENTIFIED).stable
 
 
 def test_a_slower_observer_destabilizes_the_loop():
     # the bound the thesis's experiment gains break: at fixed k2, raising mu crosses it once
-    verdicts = [analyze("proposed", PRESETS["simulation"].replace(mu=mu), 1e-3,
+    verdicts = [analyze("proposed", GAIN_PRESETS["simulation"].replace(mu=mu), 1e-3,
                         IDENTIFIED).stable for mu in (0.003, 0.005, 0.01, 0.02, 0.03, 0.05)]
     assert verdicts[0] and not verdicts[-1]
     assert verdicts == sorted(verdicts, reverse=True)
@@ -51,7 +51,7 @@ SETS = [
 
 @pytest.mark.parametrize("controller, preset, overrides, stable", SETS)
 def test_analysis_agrees_with_simulation(controller, preset, overrides, stable):
-    g = PRESETS[preset].replace(**overrides)
+    g = GAIN_PRESETS[preset].replace(**overrides)
     analysis = analyze(controller, g, 1e-3, IDENTIFIED)
     assert analysis.stable is stable and not analysis.near_boundary
     row = run(RunConfig(task="table2", duration=6.0, controller=controller, preset=preset,

@@ -5,7 +5,7 @@ import pickle
 import numpy as np
 import pytest
 
-from app.control.faults import PRESETS
+from app.control.faults import FAULT_PRESETS
 from app.session.build import build_engine
 from app.session.engine import PAUSED, READY, RUNNING, STOPPED
 from app.session.scenario import default_scenario
@@ -71,7 +71,7 @@ def test_estop_holds_then_turns_forces_off_and_stops_the_robot(engine):
 
 def test_faults_and_controller_change_live(engine):
     engine.start()
-    engine.inject_faults(PRESETS["haptic"])
+    engine.inject_faults(FAULT_PRESETS["haptic"])
     ticks(engine, 0.1)
     snap = engine.snapshot()
     assert [i + 1 for i, f in enumerate(snap.faulty)] and snap.faulty == (

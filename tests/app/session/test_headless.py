@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
+from app.recording.timeseries import column, read_timeseries
 from app.session.headless import WALL_CLOCK_METRICS, run_scenario
-from app.session.recording import column, read_timeseries
 from app.session.scenario import load_scenario, with_overrides
 
 

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from app.session.recording import COLUMNS, read_timeseries
-from app.session.viser_recording import MAX_FRAMES
+from app.recording.timeseries import COLUMNS, read_timeseries
+from app.recording.viser_file import MAX_FRAMES
 from tests.conftest import wait_for
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -137,8 +137,8 @@ def test_a_signal_during_reproduce_keeps_a_metrics_file(tmp_path):
 
 
 def test_frame_budget_holds_for_the_longest_run():
-    from app.config import MAX_DURATION_S
-    from app.session.viser_recording import frame_ticks
+    from app.recording.viser_file import frame_ticks
+    from sim.table import MAX_DURATION_S
 
     assert MAX_DURATION_S / (frame_ticks(MAX_DURATION_S, 0.001) * 0.001) <= MAX_FRAMES
     assert frame_ticks(60.0, 0.001) == 33

@@ -9,11 +9,11 @@ import pytest
 
 from app.errors import InputError
 from app.teleop.feedback import FeedbackConfig, FeedbackRenderer
-from app.teleop.world_file import load_world
-from app.teleop.world_sim import WorldSim, WorldSimConfig
 from sim.lidar import Lidar, LidarConfig
 from sim.raycast import RayCaster
 from sim.world import Cylinder, Wall, WorldSpec, world_geometry
+from sim.world_file import load_world
+from sim.world_sim import WorldSim, WorldSimConfig
 
 R = 0.105
 V_MAX = 0.22

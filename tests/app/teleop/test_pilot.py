@@ -12,12 +12,12 @@ from app.teleop.feedback import FeedbackRenderer
 from app.teleop.mapping import HandleMapping
 from app.teleop.mission import Mission
 from app.teleop.pilot import Pilot, PilotConfig, PilotState, path_of, pilot_step
-from app.teleop.world_file import load_world
-from app.teleop.world_sim import WorldSim
 from sim.lidar import Lidar, LidarConfig
 from sim.raycast import RayCaster
 from sim.robot import limit_command
 from sim.world import Wall, WorldSpec, world_geometry
+from sim.world_file import load_world
+from sim.world_sim import WorldSim
 
 MAPPING = HandleMapping()
 K_ADMITTANCE = 800.0          # N/m: the thesis's admittance stiffness

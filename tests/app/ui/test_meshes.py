@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from app.device_parts import (
+from app.devices.parts import (
     BASE_THICKNESS_M,
     HOUSING_DEPTH_M,
     HOUSING_WIDTH_M,
@@ -20,7 +20,7 @@ from app.device_parts import (
     ROBOT_HEIGHT_M,
     DeviceParts,
 )
-from app.ui.assets import MESHES, asset_bytes, mesh_bytes, mesh_device_name
+from app.scene.assets import MESHES, asset_bytes, mesh_bytes, mesh_device_name
 
 MM = 1e-3
 ROOT = Path(__file__).resolve().parents[3]

@@ -7,9 +7,9 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from app.teleop.world_file import load_world
 from app.ui.minimap import GOAL, OBSTACLE, PATH, ROBOT, SCAN, render_minimap, world_background
 from sim.world import Cylinder
+from sim.world_file import load_world
 
 
 def pixel(img, spec, x, y):

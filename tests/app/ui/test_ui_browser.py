@@ -175,7 +175,7 @@ def test_run_scenario_drives_the_robot(app, page):
 
 
 def test_driver_view_follows_the_robot_with_the_scan_in_view(app, page):
-    from app.ui.scene import driver_camera
+    from app.scene.view import driver_camera
 
     client = next(iter(app.server.get_clients().values()))
     open_folder(page, "Camera")
@@ -275,7 +275,7 @@ def test_record_downloads_load(app, page, tmp_path_factory):
 
 
 def test_second_browser_sees_the_same_robot_and_cannot_drive(app, page, browser):
-    from app.ui.scene import WORLD_SCALE
+    from app.scene.view import WORLD_SCALE
 
     app.send("pause")     # a robot at rest: both browsers must show the same pose
     wait_for(lambda: snap(app).state != "running")

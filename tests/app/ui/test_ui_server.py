@@ -11,7 +11,7 @@ import pytest
 
 from app.cli import main
 from app.session.process import EngineProcess, EngineSpec, SnapshotChannel, build_engine, dispatch
-from app.ui.control import ControlLock
+from app.ui.control_lock import ControlLock
 from app.ui.hand import HAND_GAIN, target_from_drag
 from app.ui.panel import check_scenario_path, faulty_text
 from app.ui.record import COLUMNS, csv_row

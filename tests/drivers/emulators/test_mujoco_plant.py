@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from app.device_file import DeviceDescription
+from app.devices.description import DeviceDescription
 from drivers import mightyzap_model as mz
 from drivers.calibration import LegCalibration
 from drivers.emulators.mightyzap_bus import MightyZapBusEmulator

@@ -1,0 +1,1 @@
+"""The device's mathematical model: kinematics, dynamics, handle wrench, identified-model files."""
