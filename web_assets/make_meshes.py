@@ -4,7 +4,7 @@
 
 The generated files are committed, so the app needs no trimesh at run time;
 run this again after changing the shipped device description. Sizes come from
-`app.device_parts.DeviceParts` (the description, plus drawing constants for what
+`app.devices.parts.DeviceParts` (the description, plus drawing constants for what
 it does not give); each part's frame is documented there. Plain GLB (no Draco or
 meshopt compression: those need decoders from the network, or never render).
 """
@@ -21,8 +21,8 @@ import trimesh
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))   # run from a checkout
 
-from app.device_file import DeviceDescription  # noqa: E402
-from app.device_parts import (  # noqa: E402
+from app.devices.description import DeviceDescription  # noqa: E402
+from app.devices.parts import (  # noqa: E402
     BASE_THICKNESS_M,
     HOUSING_DEPTH_M,
     HOUSING_WIDTH_M,
