@@ -19,30 +19,13 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from sim.mjcf import build_mjcf, home_leg_directions, rotation_matrix
+from sim.mjcf import build_mjcf, home_leg_directions
+from sim.rotation import euler_rate_matrix, quat_from_rpy, rotation, rpy_from_quat
 from sim.sensors import ForceTorqueSensor, LegEncoder
 
 
 class SimulationError(RuntimeError):
     """MuJoCo reported a warning (instability, bad state): the run cannot be trusted."""
-
-
-def _rpy_from_quat(q) -> np.ndarray:
-    w, x, y, z = q
-    return np.array([math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
-                     math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
-                     math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
-
-
-def _euler_rate_matrix(rpy) -> np.ndarray:
-    cp, sp, cy, sy = math.cos(rpy[1]), math.sin(rpy[1]), math.cos(rpy[2]), math.sin(rpy[2])
-    return np.array([[cp * cy, -sy, 0.0], [cp * sy, cy, 0.0], [-sp, 0.0, 1.0]])
-
-
-def _quat_from_rpy(rpy) -> np.ndarray:
-    q = np.empty(4)
-    mujoco.mju_euler2Quat(q, np.asarray(rpy, float), "XYZ")  # extrinsic x, y, z = Rz Ry Rx
-    return q
 
 
 class MujocoDevice:
@@ -95,7 +78,7 @@ class MujocoDevice:
         d = self.data
         mujoco.mj_resetData(self.model, d)
         d.qpos[0:3] = pose[:3]
-        d.qpos[3:7] = _quat_from_rpy(pose[3:])
+        d.qpos[3:7] = quat_from_rpy(pose[3:])
         R = np.empty(9)
         mujoco.mju_quat2Mat(R, d.qpos[3:7])
         tips = pose[:3] + self.desc.platform_joints @ R.reshape(3, 3).T
@@ -127,7 +110,7 @@ class MujocoDevice:
     def pose(self) -> np.ndarray:
         """True platform pose [px, py, pz, roll, pitch, yaw]."""
         q = self.data.qpos
-        return np.concatenate([q[0:3], _rpy_from_quat(q[3:7])])
+        return np.concatenate([q[0:3], rpy_from_quat(q[3:7])])
 
     def velocity(self) -> np.ndarray:
         """True platform velocity [pdot; Euler rates]."""
@@ -135,7 +118,7 @@ class MujocoDevice:
         R = np.empty(9)
         mujoco.mju_quat2Mat(R, q[3:7])
         omega_world = R.reshape(3, 3) @ v[3:6]  # free-joint angular velocity is body-frame
-        E = _euler_rate_matrix(_rpy_from_quat(q[3:7]))
+        E = euler_rate_matrix(rpy_from_quat(q[3:7]))
         return np.concatenate([v[0:3], np.linalg.solve(E, omega_world)])
 
     def leg_lengths(self) -> np.ndarray:
@@ -166,7 +149,7 @@ class MujocoDevice:
         pose = np.asarray(self.desc.home_pose if pose is None else pose, float)
         m, d = self.model, self.data
         gravity = m.opt.gravity.copy()
-        R, E = rotation_matrix(pose[3:]), _euler_rate_matrix(pose[3:])
+        R, E = rotation(pose[3:]), euler_rate_matrix(pose[3:])
 
         def euler_accel(wrench) -> np.ndarray:
             self.reset(pose)

@@ -11,7 +11,6 @@ virtual work the generalized force conjugate to X is F = J.T @ tau.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +18,12 @@ import numpy as np
 from app.core import kinematics as kernels
 from app.core.arrays import f64
 from app.errors import HapticTeleopError
+from sim.rotation import (  # the one home of the rotation maths; re-exported for app/
+    euler_rate_matrix,
+    euler_rate_matrix_dot,
+    rotation,
+    rpy_from_rotation,
+)
 
 
 class KinematicsError(HapticTeleopError):
@@ -29,6 +34,10 @@ class WorkspaceError(HapticTeleopError):
     """A pose needs a leg outside its stroke."""
 
 
+__all__ = [
+    "KinematicsError", "StewartGeometry", "WorkspaceError", "euler_rate_matrix",
+    "euler_rate_matrix_dot", "fk_failure", "rotation", "rpy_from_rotation", "stroke_message",
+]
 
 
 def stroke_message(leg: int, info: np.ndarray) -> str:
@@ -43,39 +52,6 @@ def fk_failure(lengths) -> str:
     return ("forward kinematics did not converge for leg lengths "
             f"{np.array2string(np.asarray(lengths) * 1000, precision=2)} mm; "
             "the lengths may be inconsistent (a sensor fault) or far from the last pose")
-
-
-def rotation(rpy) -> np.ndarray:
-    """R = Rz(yaw) Ry(pitch) Rx(roll) (3, 3)."""
-    R = np.empty(9)
-    kernels.rotation_entries(float(rpy[0]), float(rpy[1]), float(rpy[2]), R)
-    return R.reshape(3, 3)
-
-
-def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
-    """Inverse of `rotation` for |pitch| < 90 deg."""
-    return np.array([math.atan2(R[2, 1], R[2, 2]),
-                     math.atan2(-R[2, 0], math.hypot(R[2, 1], R[2, 2])),
-                     math.atan2(R[1, 0], R[0, 0])])
-
-
-def euler_rate_matrix(rpy) -> np.ndarray:
-    """E(rpy) with world angular velocity omega = E @ d(rpy)/dt (3, 3)."""
-    cp, sp = math.cos(rpy[1]), math.sin(rpy[1])
-    cy, sy = math.cos(rpy[2]), math.sin(rpy[2])
-    return np.array([[cp * cy, -sy, 0.0], [cp * sy, cy, 0.0], [-sp, 0.0, 1.0]])
-
-
-def euler_rate_matrix_dot(rpy, rpy_dot) -> np.ndarray:
-    """dE/dt along the motion (3, 3)."""
-    cp, sp = math.cos(rpy[1]), math.sin(rpy[1])
-    cy, sy = math.cos(rpy[2]), math.sin(rpy[2])
-    dp, dy = rpy_dot[1], rpy_dot[2]
-    return np.array([
-        [-sp * cy * dp - cp * sy * dy, -cy * dy, 0.0],
-        [-sp * sy * dp + cp * cy * dy, -sy * dy, 0.0],
-        [-cp * dp, 0.0, 0.0],
-    ])
 
 
 @dataclass(frozen=True)
