@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 
 from app.control.controllers import make_controller
-from app.control.faults import GAIN_PRESETS as FAULTS
+from app.control.faults import FAULT_PRESETS as FAULTS
 from app.control.faults import Disturbance
 from app.control.gains import GAIN_PRESETS
 from app.devices.description import DeviceDescription

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from timing import median_us  # bench/ is on sys.path (run.py)
+from bench.timing import median_us
 
 from app.devices.description import DeviceDescription
 from sim.mujoco_device import MujocoDevice

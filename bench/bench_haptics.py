@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 
 import mujoco
-from timing import median_us  # bench/ is on sys.path (run.py)
+from bench.timing import median_us
 
 from app.control.faults import FAULT_PRESETS
 from app.devices.description import DeviceDescription
