@@ -191,8 +191,9 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
 def readme_layers(readme: Path) -> tuple[tuple[str, ...], ...]:
     """The layer table of README.md "## Architecture": rows `| n | `pkg`, `pkg` | ... |`."""
     text = readme.read_text()
+    assert "\n## Architecture\n" in text, f"{readme}: no '## Architecture' section"
     section = text.split("\n## Architecture\n", 1)[1].split("\n## ", 1)[0]
-    rows = []
+    rows: list[tuple[str, ...]] = []
     for line in section.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) >= 2 and cells[0].isdigit():
