@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 from drivers import ir_protocol as ir
 from drivers import rft_protocol as rp
+from drivers.bus_defaults import SENSOR_BAUD
 from drivers.errors import DriverInputError
 
 BITS_PER_BYTE = 10  # start + 8 data + stop
@@ -96,7 +97,7 @@ def load_exchange_bytes(data_bytes: int = 2) -> int:
     return 9 + ir.feedback_length(data_bytes)
 
 
-def cycle_timing(bus_baud: int, sensor_baud: int = 115200,
+def cycle_timing(bus_baud: int, sensor_baud: int = SENSOR_BAUD,
                  spec: CycleSpec = CycleSpec()) -> CycleTiming:
     """Bytes and time of one control cycle at these baud rates [bps]."""
     n, p = spec.n_actuators, spec.profile

@@ -42,6 +42,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from drivers import ir_protocol as ir
+from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_TIMEOUT_S
 from drivers.bus_timing import MANUAL_PROFILE, BusProfile
 from drivers.errors import (
     DriverBusError,
@@ -54,7 +55,6 @@ from drivers.ir_protocol import Register
 from drivers.mightyzap_model import MAX_CURRENT_MA, MAX_POSITION, MAX_SPEED_RAW
 from drivers.serial_port import SerialPort
 
-DEFAULT_BAUD = 57600
 ECHO_MODES = ("auto", "on", "off")
 
 
@@ -82,7 +82,8 @@ class MightyZapBus:
     the box). `echo` is "auto", "on" or "off"; `echo_on` says what is in force.
     """
 
-    def __init__(self, port: str | SerialPort, baud: int = DEFAULT_BAUD, timeout_s: float = 0.05,
+    def __init__(self, port: str | SerialPort, baud: int = ACTUATOR_BAUD,
+                 timeout_s: float = ACTUATOR_TIMEOUT_S,
                  retries: int = 1, feedback_mode: int = ir.FEEDBACK_LOAD_ONLY,
                  echo: str = "off", profile: BusProfile = MANUAL_PROFILE) -> None:
         if retries < 0:

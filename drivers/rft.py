@@ -21,6 +21,7 @@ import time
 from dataclasses import dataclass
 
 from drivers import rft_protocol as rp
+from drivers.bus_defaults import SENSOR_BAUD, SENSOR_TIMEOUT_S
 from drivers.errors import (
     DeviceRejected,
     DriverError,
@@ -32,8 +33,6 @@ from drivers.errors import (
 from drivers.rft_protocol import FtSample, Response
 from drivers.serial_port import SerialPort
 
-DEFAULT_BAUD = 115200
-
 
 @dataclass(frozen=True)
 class BaudSetting:
@@ -44,7 +43,8 @@ class BaudSetting:
 class RftSensor:
     """One RFT sensor on a UART port (a device path or an open `SerialPort`)."""
 
-    def __init__(self, port: str | SerialPort, baud: int = DEFAULT_BAUD, timeout_s: float = 0.1,
+    def __init__(self, port: str | SerialPort, baud: int = SENSOR_BAUD,
+                 timeout_s: float = SENSOR_TIMEOUT_S,
                  retries: int = 1, force_divider: float = rp.RFT80_FORCE_DIVIDER,
                  torque_divider: float = rp.RFT80_TORQUE_DIVIDER) -> None:
         if force_divider <= 0 or torque_divider <= 0:

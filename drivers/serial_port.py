@@ -15,6 +15,7 @@ import time
 
 import serial
 
+from drivers.bus_defaults import PORT_TIMEOUT_S
 from drivers.errors import DriverInputError, DriverPortError
 
 # pyserial raises TypeError from in_waiting and termios.error from a flush when the fd is gone.
@@ -24,7 +25,7 @@ _PORT_ERRORS = (serial.SerialException, OSError, TypeError, termios.error)
 class SerialPort:
     """8N1, no flow control; reads return what arrived before the deadline."""
 
-    def __init__(self, path: str, baud: int, timeout_s: float = 0.05) -> None:
+    def __init__(self, path: str, baud: int, timeout_s: float = PORT_TIMEOUT_S) -> None:
         if not isinstance(path, str) or not path:
             raise DriverInputError(f"serial port {path!r}: empty name")
         if baud <= 0:

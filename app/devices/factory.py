@@ -21,10 +21,11 @@ from pathlib import Path
 from app.devices.description import DeviceDescription
 from app.devices.haptic_device import DEFAULT_PERIOD_S, PERIOD_SIM_ONLY, HapticDevice
 from app.errors import InputError
+from drivers.bus_defaults import ACTUATOR_BAUD
 from drivers.mightyzap import ECHO_MODES
 
 DEVICE_KINDS = ("sim", "real", "emulated")
-DEFAULT_BAUD = 57600
+DEFAULT_BAUD = ACTUATOR_BAUD  # the name app.session.build imports
 
 
 def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,

@@ -55,6 +55,7 @@ from app.devices.factory import add_bus_options, hardware_config
 from app.devices.hardware_calibration import write_calibration
 from app.errors import InputError
 from drivers import ir_protocol as ir
+from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_IDS_TEXT, SENSOR_BAUD
 from drivers.bus_timing import CycleSpec, cycle_timing
 from drivers.calibration import LegCalibration
 from drivers.errors import DriverError
@@ -74,7 +75,8 @@ def register(sub) -> None:
 
     s = hw.add_parser("sensor", help="identity and a few readings of the RFT sensor")
     s.add_argument("--ft", required=True, metavar="PORT", help="sensor serial port")
-    s.add_argument("--baud", type=int, default=115200)
+    s.add_argument("--baud", type=int, default=SENSOR_BAUD,
+                   help=f"sensor baud (default {SENSOR_BAUD})")
     s.add_argument("--samples", type=_positive_int, default=5, help="readings to print")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_sensor)
@@ -82,7 +84,8 @@ def register(sub) -> None:
     s = hw.add_parser("emulate", help="run the device emulators on pseudo-terminals")
     s.add_argument("--plant", choices=("mujoco", "servo"), default="mujoco",
                    help="mujoco: the simulated Stewart device; servo: legs only, fast")
-    s.add_argument("--ids", type=_id_list, default=_id_list("1-6"), help="actuator IDs")
+    s.add_argument("--ids", type=_id_list, default=_id_list(ACTUATOR_IDS_TEXT),
+                   help=f"actuator IDs (default {ACTUATOR_IDS_TEXT})")
     s.add_argument("--wire-time", action="store_true",
                    help="delay each packet by its time on a real wire at the baud rate")
     s.add_argument("--echo", action="store_true",
@@ -93,7 +96,7 @@ def register(sub) -> None:
     s.set_defaults(func=_emulate)
 
     s = hw.add_parser("calibrate", help="measure counts at both stroke ends, write a file")
-    _bus_options(s, ids="1-6")
+    _bus_options(s, ids=ACTUATOR_IDS_TEXT)
     s.add_argument("--out", required=True, metavar="FILE", help="calibration TOML to write")
     s.add_argument("--speed", type=int, default=200, help="goal speed 1..1023 (default 200)")
     s.add_argument("--current", type=int, default=400, help="goal current [mA] (default 400)")
@@ -108,7 +111,8 @@ def register(sub) -> None:
 
 def _bus_options(p: argparse.ArgumentParser, ids: str) -> None:
     p.add_argument("--actuators", required=True, metavar="PORT", help="RS-485 serial port")
-    p.add_argument("--baud", type=int, default=57600)
+    p.add_argument("--baud", type=int, default=ACTUATOR_BAUD,
+                   help=f"actuator bus baud (default {ACTUATOR_BAUD})")
     p.add_argument("--ids", type=_id_list, default=_id_list(ids), help=f"IDs (default {ids})")
     p.add_argument("--timeout", type=float, default=0.02, metavar="S",
                    help="reply timeout per request [s]")
@@ -243,9 +247,9 @@ def _emulate(args, stop: threading.Event | None = None) -> int:
     with hw:
         extras = "".join([", echoing" if args.echo else "",
                           f", min gap {args.min_gap_ms:g} ms" if args.min_gap_ms else ""])
-        print(f"actuators {hw.actuator_port} (MightyZap IDs {_ranges(args.ids)}, 57600 bps"
+        print(f"actuators {hw.actuator_port} (MightyZap IDs {_ranges(args.ids)}, {hw.bus.baud} bps"
               f"{extras})")
-        print(f"sensor    {hw.sensor_port} (RFT80-6A01, 115200 bps)")
+        print(f"sensor    {hw.sensor_port} (RFT80-6A01, {hw.sensor.baud} bps)")
         print("emulating; Ctrl-C to stop", flush=True)
         try:
             while not stop.wait(0.2):

@@ -10,6 +10,8 @@ from app.devices.description import DeviceDescription
 from app.devices.virtual_legs import VirtualLegConfig
 from app.errors import InputError
 from drivers import mightyzap_model as mz
+from drivers import rft_protocol as rp
+from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_IDS, SENSOR_BAUD
 from drivers.bus_timing import (
     DEFAULT_READ_GAP_S,
     DEFAULT_TURNAROUND_S,
@@ -24,12 +26,13 @@ from drivers.mightyzap import ECHO_MODES
 
 @dataclass(frozen=True)
 class HardwareConfig:
-    bus_baud: int = 57600                    # actuator RS-485 [bps]
+    bus_baud: int = ACTUATOR_BAUD            # actuator RS-485 [bps]
     echo: str = "auto"                       # RS-485 adapter echo: auto (detect), on, off
     write_gap_s: float = DEFAULT_WRITE_GAP_S  # bus quiet after a write-only packet [s]
     read_gap_s: float = DEFAULT_READ_GAP_S   # bus quiet after a reply [s]
-    sensor_baud: int = 115200                # F/T UART [bps]
-    sensor_rate_hz: int = 333                # F/T output rate (333 is the most 115200 bps allows)
+    sensor_baud: int = SENSOR_BAUD           # F/T UART [bps]
+    # F/T output rate [Hz]: the most the sensor baud allows (333 Hz at 115200 bps)
+    sensor_rate_hz: int = rp.MAX_RATE_FOR_BAUD[SENSOR_BAUD]
     sensor_filter_hz: int | None = 100       # sensor low-pass cutoff [Hz], None = off
     sensor_model: str | None = "RFT80-6A01"  # model-name prefix to insist on (dividers 50/1000)
     bus_timeout_s: float | None = None       # reply timeout per request [s]; None = computed
@@ -81,7 +84,7 @@ class HardwareStats:
         return self.bus_cycles / self.wall_s if self.wall_s > 0 else 0.0
 
 
-def nominal_calibration(desc: DeviceDescription, ids: Sequence[int] = (1, 2, 3, 4, 5, 6)
+def nominal_calibration(desc: DeviceDescription, ids: Sequence[int] = ACTUATOR_IDS
                         ) -> tuple[LegCalibration, ...]:
     """The datasheet map for every leg: count 0 at the short stroke end, 4095 at the long."""
     act = desc.actuator

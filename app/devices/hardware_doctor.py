@@ -1,6 +1,6 @@
 """`haptic-teleop hw doctor`: the bring-up report a lab runs on day one.
 
-    hw doctor --actuators PORT --ft PORT [--baud 57600] [--ft-baud 115200] [--ids 1-6]
+    hw doctor --actuators PORT --ft PORT [--baud BPS] [--ft-baud BPS] [--ids 1-6]
               [--calibration FILE] [--echo auto|on|off] [gap options] [--noise-s 2] [--json]
 
 One line per check, `ok`, `warn` or `fail`, with the fix in one sentence:
@@ -38,6 +38,7 @@ from app.devices.hardware_calibration import read_calibration
 from app.errors import InputError
 from drivers import ir_protocol as ir
 from drivers import rft_protocol as rp
+from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_IDS_TEXT, SENSOR_BAUD
 from drivers.bus_timing import (
     BITS_PER_BYTE,
     DEFAULT_READ_GAP_S,
@@ -48,7 +49,6 @@ from drivers.bus_timing import (
 )
 from drivers.errors import DriverError, DriverTimeout
 from drivers.mightyzap import MightyZapBus
-from drivers.rft import DEFAULT_BAUD as RFT_DEFAULT_BAUD
 from drivers.rft import RftSensor
 
 GAP_STEPS_MS = (10.0, 5.0, 2.0, 1.0, 0.5, 0.0)  # tried in this order, longest first
@@ -80,10 +80,12 @@ def register(hw) -> None:
     s = hw.add_parser("doctor", help="bring-up report: ports, echo, actuators, sensor, timing")
     s.add_argument("--actuators", required=True, metavar="PORT", help="RS-485 serial port")
     s.add_argument("--ft", required=True, metavar="PORT", help="sensor serial port")
-    s.add_argument("--baud", type=int, default=57600, help="actuator bus baud (default 57600)")
-    s.add_argument("--ft-baud", type=int, default=RFT_DEFAULT_BAUD,
-                   help=f"sensor baud (default {RFT_DEFAULT_BAUD})")
-    s.add_argument("--ids", type=_id_list, default=_id_list("1-6"), help="IDs (default 1-6)")
+    s.add_argument("--baud", type=int, default=ACTUATOR_BAUD,
+                   help=f"actuator bus baud (default {ACTUATOR_BAUD})")
+    s.add_argument("--ft-baud", type=int, default=SENSOR_BAUD,
+                   help=f"sensor baud (default {SENSOR_BAUD})")
+    s.add_argument("--ids", type=_id_list, default=_id_list(ACTUATOR_IDS_TEXT),
+                   help=f"IDs (default {ACTUATOR_IDS_TEXT})")
     s.add_argument("--calibration", metavar="FILE", help="calibration TOML to check")
     s.add_argument("--noise-s", type=float, default=2.0, metavar="S",
                    help="sensor noise window at rest [s] (default 2)")

@@ -11,21 +11,20 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_IDS, SENSOR_BAUD
 from drivers.calibration import LegCalibration
 from drivers.emulators.mightyzap_bus import MightyZapBusEmulator
 from drivers.emulators.plant import LockedPlant, Plant, PlantClock
 from drivers.emulators.rft80 import Rft80Emulator
-
-THESIS_IDS = (1, 2, 3, 4, 5, 6)
 
 
 class EmulatedHardware:
     """Plant + bus + sensor + clock. `ids[i]` drives leg i; `truths` maps counts to length;
     `echo` and `min_gap_s` as in `MightyZapBusEmulator`."""
 
-    def __init__(self, plant: Plant, ids: Sequence[int] = THESIS_IDS,
-                 truths: Sequence[LegCalibration] | None = None, bus_baud: int = 57600,
-                 sensor_baud: int = 115200, wire_time: bool = False,
+    def __init__(self, plant: Plant, ids: Sequence[int] = ACTUATOR_IDS,
+                 truths: Sequence[LegCalibration] | None = None, bus_baud: int = ACTUATOR_BAUD,
+                 sensor_baud: int = SENSOR_BAUD, wire_time: bool = False,
                  clock_period_s: float = 0.002, run_clock: bool = True, echo: bool = False,
                  min_gap_s: float = 0.0) -> None:
         self.plant = plant if isinstance(plant, LockedPlant) else LockedPlant(plant)
@@ -35,7 +34,7 @@ class EmulatedHardware:
         self.clock = PlantClock(self.plant, clock_period_s) if run_clock else None
 
     @staticmethod
-    def for_device(desc: Any, ids: Sequence[int] = THESIS_IDS, seed: int = 0,
+    def for_device(desc: Any, ids: Sequence[int] = ACTUATOR_IDS, seed: int = 0,
                    **kwargs: Any) -> EmulatedHardware:
         """The MuJoCo device of a device description, nominal counts maps."""
         from drivers.emulators.mujoco_plant import MujocoPlant  # MuJoCo only when asked

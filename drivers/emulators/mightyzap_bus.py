@@ -33,6 +33,7 @@ from collections.abc import Sequence
 
 from drivers import ir_protocol as ir
 from drivers import mightyzap_model as mz
+from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_IDS
 from drivers.calibration import LegCalibration
 from drivers.emulators.plant import Plant
 from drivers.emulators.pty_link import PtyEmulator
@@ -45,7 +46,7 @@ FIRMWARE_21 = 21            # v2.1
 def _eeprom_defaults(device_id: int) -> dict[ir.Register, int]:
     return {
         ir.MODEL_NUMBER: MODEL_NUMBER_12LF, ir.FIRMWARE_VERSION: FIRMWARE_21, ir.ID: device_id,
-        ir.BAUD_RATE: ir.BAUD_CODES[57600], ir.SHORT_STROKE_LIMIT: 0,
+        ir.BAUD_RATE: ir.BAUD_CODES[ACTUATOR_BAUD], ir.SHORT_STROKE_LIMIT: 0,
         ir.LONG_STROKE_LIMIT: mz.MAX_POSITION, ir.PROTOCOL_TYPE: 1,
         ir.LOWEST_LIMIT_VOLTAGE: 70, ir.HIGHEST_LIMIT_VOLTAGE: 130,
         ir.MOTOR_OPERATING_RATE: 1023, ir.FEEDBACK_RETURN_MODE: ir.FEEDBACK_LOAD_ONLY,
@@ -164,8 +165,8 @@ class MightyZapBusEmulator(PtyEmulator):
 
     name = "mightyzap"
 
-    def __init__(self, plant: Plant, ids: Sequence[int] = (1, 2, 3, 4, 5, 6),
-                 truths: Sequence[LegCalibration] | None = None, baud: int = 57600,
+    def __init__(self, plant: Plant, ids: Sequence[int] = ACTUATOR_IDS,
+                 truths: Sequence[LegCalibration] | None = None, baud: int = ACTUATOR_BAUD,
                  feedback_mode: int = ir.FEEDBACK_LOAD_ONLY, wire_time: bool = False,
                  min_length_m: float = 0.2243, max_length_m: float = 0.3153,
                  echo: bool = False, min_gap_s: float = 0.0,

@@ -37,8 +37,9 @@ from typing import Any
 
 import numpy as np
 
+from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_IDS, SENSOR_BAUD
 from drivers.calibration import LegCalibration
-from drivers.emulators.hardware import THESIS_IDS, EmulatedHardware
+from drivers.emulators.hardware import EmulatedHardware
 from drivers.emulators.plant import Plant
 
 # The child's threads are I/O bound but for the plant step: a short switch
@@ -56,9 +57,9 @@ class EmulatorError(RuntimeError):
 class EmulatorProcess:
     """`EmulatedHardware` on `plant_factory()` (picklable, called in the child)."""
 
-    def __init__(self, plant_factory: Callable[[], Plant], ids: Sequence[int] = THESIS_IDS,
-                 truths: Sequence[LegCalibration] | None = None, bus_baud: int = 57600,
-                 sensor_baud: int = 115200, clock_period_s: float = 0.002,
+    def __init__(self, plant_factory: Callable[[], Plant], ids: Sequence[int] = ACTUATOR_IDS,
+                 truths: Sequence[LegCalibration] | None = None, bus_baud: int = ACTUATOR_BAUD,
+                 sensor_baud: int = SENSOR_BAUD, clock_period_s: float = 0.002,
                  start_timeout_s: float = 60.0, reply_timeout_s: float = 10.0,
                  echo: bool = False, min_gap_s: float = 0.0) -> None:
         self._ctx = mp.get_context("spawn")

@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from drivers import rft_protocol as rp
+from drivers.bus_defaults import SENSOR_BAUD
 from drivers.emulators.plant import Plant
 from drivers.emulators.pty_link import PtyEmulator
 
@@ -32,7 +33,7 @@ OVERLOAD_MARGIN = 1.2  # flag beyond 120 % of capacity
 class Rft80Emulator(PtyEmulator):
     name = "rft80"
 
-    def __init__(self, plant: Plant, baud: int = 115200, model_name: str = "RFT80-6A01",
+    def __init__(self, plant: Plant, baud: int = SENSOR_BAUD, model_name: str = "RFT80-6A01",
                  serial_number: str = "EMU0000000001", firmware: str = "V1.8",
                  force_divider: float = rp.RFT80_FORCE_DIVIDER,
                  torque_divider: float = rp.RFT80_TORQUE_DIVIDER,

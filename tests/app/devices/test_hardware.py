@@ -18,7 +18,7 @@ from app.devices.hardware import HardwareConfig, HardwareDevice, nominal_calibra
 from app.devices.virtual_legs import VirtualLegConfig, VirtualLegs
 from app.errors import DeviceError, InputError
 from app.haptics.build import HapticConfig, build_loop
-from app.haptics.safety import OFF, RUNNING
+from app.haptics.safety import SafetyState
 from drivers import ir_protocol as ir
 from drivers import mightyzap_model as mz
 from drivers.bus_timing import BACK_TO_BACK, CycleSpec, cycle_timing
@@ -211,14 +211,14 @@ def test_a_vanished_port_puts_the_loop_in_the_safe_state_with_the_reason(device,
     loop = build_loop(device, desc, HapticConfig())
     loop.reset()
     samples = [loop.tick() for _ in range(100)]
-    assert samples[-1].safety_state == RUNNING
+    assert samples[-1].safety_state == SafetyState.RUNNING
     device.hardware.vanish(port)
     samples = [loop.tick() for _ in range(800)]      # hold 0.5 s, then off
-    assert loop.safety.state == OFF
+    assert loop.safety.state == SafetyState.OFF
     reason = loop.safety.events[0].reason
     assert ("actuator bus" if port == "bus" else "F/T sensor") in reason
     assert "serial port" in reason or "no frame" in reason
-    assert samples[-1].safety_state == OFF and not np.any(samples[-1].tau_command)
+    assert samples[-1].safety_state == SafetyState.OFF and not np.any(samples[-1].tau_command)
 
 
 # -- closed loop ----------------------------------------------------------------------------
@@ -226,7 +226,7 @@ def test_closed_loop_hold_of_home_through_the_full_stack(device, desc):
     loop = build_loop(device, desc, HapticConfig())
     loop.reset()
     samples = [loop.tick() for _ in range(1500)]
-    assert loop.safety.state == RUNNING, loop.safety.events
+    assert loop.safety.state == SafetyState.RUNNING, loop.safety.events
     offsets = np.array([s.handle_offset for s in samples])
     assert np.max(np.abs(offsets[:, :3])) < 0.5e-3     # the loop sees the handle at home
     true_offset = device.true_pose() - loop.geometry.home

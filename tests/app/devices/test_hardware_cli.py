@@ -23,7 +23,7 @@ from drivers.emulators.hardware import EmulatedHardware
 from drivers.emulators.plant import ServoPlant
 from drivers.mightyzap import MightyZapBus
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]  # the repository: tests/app/devices/ is 3 levels down
 ACT = DeviceDescription.default().actuator
 # Each emulated unit's potentiometer ends a little off the nominal 0 / 4095.
 TRUTHS = [LegCalibration(leg, leg + 1, 5 + 3 * leg, 4090 - 2 * leg, ACT.min_length,
