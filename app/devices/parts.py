@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.devices.description import DeviceDescription
+from sim.robot import RobotConfig
 
 BASE_THICKNESS_M = 0.012
 PLATFORM_THICKNESS_M = 0.008
@@ -35,7 +36,7 @@ SENSOR_DIAMETER_M = 0.080       # RFT80: 80 mm body
 HANDLE_RADIUS_M = 0.012
 HANDLE_LENGTH_M = 0.070
 # TurtleBot3 Burger-like robot (real size [m]; the scene draws it at the world's scale)
-ROBOT_RADIUS_M = 0.105          # the world's robot radius (sim.world)
+ROBOT_RADIUS_M = RobotConfig().radius_m   # the simulated robot's disc (sim.robot)
 ROBOT_HEIGHT_M = 0.192
 LASER_HEIGHT_M = 0.172          # lidar beam plane above the floor
 

@@ -6,7 +6,8 @@ in the robot's current frame, so a 5 Hz scan gives a force that moves
 smoothly at the 1 kHz haptic rate as the robot moves (no 200 ms steps).
 
 For each return i, in the robot frame: p_i its position, rho_i = |p_i| - R
-the clearance from the robot's disc (radius R), u_i = p_i / |p_i|.
+the clearance from the robot's disc (radius R, the run's `RobotConfig.radius_m`),
+u_i = p_i / |p_i|.
 
 Spring field (obstacle proximity, all directions):
 
@@ -31,9 +32,9 @@ Continuity: every term is a continuous function of the robot pose and speed
 for a held scan (the sum has no normalization by the number of active beams,
 which would jump as beams enter). Points farther than d0 + `keep_margin_m`
 from the scan pose are dropped when a scan arrives; with the default 1 m
-margin, that matters only after 4.5 s without a new scan at 0.22 m/s. The TTC
-gate rho_i < d0 can switch a term on at a non-zero value only if
-v * tau_max > d0 (the defaults need v > 0.33 m/s, above the Burger's 0.22).
+margin, that matters only after 4.5 s without a new scan at the Burger's top speed
+(0.22 m/s). The TTC gate rho_i < d0 can switch a term on at a non-zero value only if
+v * tau_max > d0 (the defaults need v > 0.33 m/s, above the Burger's top speed).
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ import numpy as np
 from app.core.jit import kernel
 from app.errors import InputError
 from sim.lidar import LaserScan
+from sim.robot import RobotConfig
 
 
 @dataclass(frozen=True)
@@ -54,7 +56,6 @@ class FeedbackConfig:
 
     enabled: bool = True
     influence_distance_m: float = 0.5     # d0
-    robot_radius_m: float = 0.105         # R, clearance measured from the disc edge
     spring_gain_n: float = 0.15           # k_beam: force per fully weighted return
     spring_max_n: float = 6.0             # F_s,max
     ttc_max_n: float = 6.0                # F_t,max
@@ -67,8 +68,7 @@ class FeedbackConfig:
         for name in ("influence_distance_m", "spring_max_n", "max_force_n", "ttc_max_s"):
             if not getattr(self, name) > 0:
                 raise InputError(f"feedback.{name}: must be > 0, got {getattr(self, name)!r}")
-        for name in ("robot_radius_m", "spring_gain_n", "ttc_max_n", "ttc_hard_s",
-                     "keep_margin_m"):
+        for name in ("spring_gain_n", "ttc_max_n", "ttc_hard_s", "keep_margin_m"):
             if not getattr(self, name) >= 0:
                 raise InputError(f"feedback.{name}: must be >= 0, got {getattr(self, name)!r}")
         if not self.ttc_hard_s < self.ttc_max_s:
@@ -80,10 +80,13 @@ _ZERO = np.zeros(2)
 
 
 class FeedbackRenderer:
-    """Holds the latest scan as world points; `force()` is cheap enough for 1 kHz."""
+    """Holds the latest scan as world points; `force()` is cheap enough for 1 kHz.
+    robot: the robot the run drives (its disc radius R); default the Burger's."""
 
-    def __init__(self, config: FeedbackConfig | None = None) -> None:
+    def __init__(self, config: FeedbackConfig | None = None,
+                 robot: RobotConfig | None = None) -> None:
         self.config = config or FeedbackConfig()
+        self.robot_radius_m = (robot or RobotConfig()).radius_m
         self.enabled = self.config.enabled
         self._points = np.zeros(0, complex)   # returns near the scan pose, world x + iy [m]
 
@@ -103,7 +106,7 @@ class FeedbackRenderer:
         a = scan.angles[ok] + (yaw + oyaw)
         rr = r[ok]
         pts = (sx + rr * np.cos(a)) + 1j * (sy + rr * np.sin(a))
-        keep = cfg.robot_radius_m + cfg.influence_distance_m + cfg.keep_margin_m
+        keep = self.robot_radius_m + cfg.influence_distance_m + cfg.keep_margin_m
         self._points = np.ascontiguousarray(pts[np.abs(pts - complex(x, y)) <= keep])
 
     def force(self, robot_pose, robot_velocity) -> np.ndarray:
@@ -115,7 +118,7 @@ class FeedbackRenderer:
         cfg = self.config
         x, y, yaw = robot_pose
         out = np.empty(2)
-        _force(pts, float(x), float(y), float(yaw), cfg.robot_radius_m,
+        _force(pts, float(x), float(y), float(yaw), self.robot_radius_m,
                cfg.influence_distance_m, cfg.spring_gain_n, cfg.spring_max_n,
                float(robot_velocity[0]), cfg.ttc_max_n, cfg.ttc_max_s, cfg.ttc_hard_s,
                cfg.max_force_n, out)

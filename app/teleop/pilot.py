@@ -20,6 +20,8 @@ The path runs from the start pose through the route's waypoints to the goal
 
 `wanted_velocity` gives (v, omega); `wanted_handle` turns it into a handle
 position [m] through the mapping's inverse, for the virtual hand to push to.
+The robot's figures (disc radius, top speed) are the mapping's `RobotConfig`,
+the robot the run drives; the pilot keeps no copy.
 Pure: `PilotState` in, values and the next state out.
 """
 
@@ -33,18 +35,18 @@ import numpy as np
 from app.errors import InputError
 from app.teleop.mapping import HandleMapping
 from sim.lidar import LaserScan
+from sim.robot import RobotConfig
 
 
 @dataclass(frozen=True)
 class PilotConfig:
-    """Distances [m], speeds [m/s]."""
+    """Distances [m], speeds [m/s]; clearances from the robot's disc edge."""
 
     careful: bool = True
-    cruise_speed: float = 0.22
+    cruise_speed: float | None = None     # None: the robot's top speed v_max
     lookahead_m: float = 0.4              # careful pilots aim this far ahead on the path
     careless_lookahead_m: float = 1.0     # careless ones aim farther, cutting corners
     goal_gain: float = 1.0                # [1/s]: v <= goal_gain * distance to goal
-    robot_radius_m: float = 0.105
     corridor_margin_m: float = 0.05       # swept corridor half-width = radius + margin
     slow_distance_m: float = 0.6          # careful: full speed above this clearance ahead
     stop_distance_m: float = 0.1          # careful: slowest at or below this clearance
@@ -53,8 +55,9 @@ class PilotConfig:
     side_gain: float = 2.0                # [rad/s] at zero side clearance
 
     def __post_init__(self) -> None:
-        for name in ("cruise_speed", "lookahead_m", "careless_lookahead_m", "goal_gain",
-                     "slow_distance_m"):
+        if self.cruise_speed is not None and not self.cruise_speed > 0:
+            raise InputError(f"operator.cruise_speed: must be > 0, got {self.cruise_speed!r}")
+        for name in ("lookahead_m", "careless_lookahead_m", "goal_gain", "slow_distance_m"):
             if not getattr(self, name) > 0:
                 raise InputError(f"operator.{name}: must be > 0, got {getattr(self, name)!r}")
         if not 0 <= self.stop_distance_m < self.slow_distance_m:
@@ -136,9 +139,9 @@ def _scan_points_robot(scan: LaserScan, scan_pose, robot_pose) -> np.ndarray:
 
 
 def pilot_step(config: PilotConfig, path: np.ndarray, state: PilotState, robot_pose,
-               scan: LaserScan | None = None, scan_pose=None
+               scan: LaserScan | None = None, scan_pose=None, *, robot: RobotConfig
                ) -> tuple[tuple[float, float], PilotState]:
-    """((v [m/s], omega [rad/s]) wanted, next state) for the robot at `robot_pose`."""
+    """((v [m/s], omega [rad/s]) wanted, next state) for `robot` at `robot_pose`."""
     p = np.array(robot_pose[:2], dtype=float)
     yaw = float(robot_pose[2])
     seg = state.segment
@@ -157,13 +160,14 @@ def pilot_step(config: PilotConfig, path: np.ndarray, state: PilotState, robot_p
     if reach < 1e-9:
         return (0.0, 0.0), PilotState(seg)
     alpha = math.atan2(ly, lx)
-    v = config.cruise_speed * max(0.0, math.cos(alpha))
-    omega = 2.0 * config.cruise_speed * math.sin(alpha) / max(reach, 1e-3)
+    cruise = robot.v_max if config.cruise_speed is None else config.cruise_speed
+    v = cruise * max(0.0, math.cos(alpha))
+    omega = 2.0 * cruise * math.sin(alpha) / max(reach, 1e-3)
     v = min(v, config.goal_gain * float(np.hypot(*(path[-1] - p))))
 
     if config.careful and scan is not None and scan_pose is not None:
         pts = _scan_points_robot(scan, scan_pose, robot_pose)
-        r0 = config.robot_radius_m
+        r0 = robot.radius_m
         ahead = (pts[:, 0] > 0.0) & (np.abs(pts[:, 1]) < r0 + config.corridor_margin_m)
         if ahead.any():
             gap = float(pts[ahead, 0].min()) - r0
@@ -180,7 +184,8 @@ def pilot_step(config: PilotConfig, path: np.ndarray, state: PilotState, robot_p
 
 
 class Pilot:
-    """Pilot with its progress state, for a world spec and a handle mapping."""
+    """Pilot with its progress state, for a world spec and a handle mapping (whose
+    `robot` it drives)."""
 
     def __init__(self, spec, config: PilotConfig | None = None,
                  mapping: HandleMapping | None = None) -> None:
@@ -196,7 +201,7 @@ class Pilot:
                         scan_pose=None) -> tuple[float, float]:
         """(v [m/s], omega [rad/s]) the pilot wants now; advances its progress."""
         cmd, self.state = pilot_step(self.config, self.path, self.state, robot_pose,
-                                     scan, scan_pose)
+                                     scan, scan_pose, robot=self.mapping.robot)
         return cmd
 
     def wanted_handle(self, robot_pose, scan: LaserScan | None = None,

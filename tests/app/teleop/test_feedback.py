@@ -11,12 +11,14 @@ from app.errors import InputError
 from app.teleop.feedback import FeedbackConfig, FeedbackRenderer
 from sim.lidar import Lidar, LidarConfig
 from sim.raycast import RayCaster
+from sim.robot import RobotConfig
 from sim.world import Cylinder, Wall, WorldSpec, world_geometry
 from sim.world_file import load_world
 from sim.world_sim import WorldSim, WorldSimConfig
 
-R = 0.105
-V_MAX = 0.22
+ROBOT = RobotConfig()          # the renderer's default robot
+R = ROBOT.radius_m
+V_MAX = ROBOT.v_max
 
 
 def lidar_for(*obstacles, size=(8.0, 8.0), noise=0.0) -> Lidar:
@@ -24,8 +26,9 @@ def lidar_for(*obstacles, size=(8.0, 8.0), noise=0.0) -> Lidar:
     return Lidar(RayCaster(world_geometry(spec), 3.5), LidarConfig(noise_std_m=noise), 0)
 
 
-def force_at(lidar: Lidar, pose, velocity=(0.0, 0.0), config=None) -> np.ndarray:
-    fb = FeedbackRenderer(config)
+def force_at(lidar: Lidar, pose, velocity=(0.0, 0.0), config=None,
+             robot: RobotConfig | None = None) -> np.ndarray:
+    fb = FeedbackRenderer(config, robot)
     fb.update_scan(lidar.scan(pose, noise=False), pose)
     return fb.force(pose, velocity)
 
@@ -53,6 +56,15 @@ def test_grows_monotonically_approaching_a_wall_head_on(speed):
     assert np.all(np.abs(forces[:, 1]) <= 0.02 * mags + 1e-9)   # straight back, not sideways
 
 
+def test_clearance_is_from_the_robots_disc():
+    # The same centre-to-wall distance is nearer for a wider robot: a larger force.
+    lidar = lidar_for(Wall((6.0, 1.0), (6.0, 7.0), 0.1))
+    pose = (6.0 - 0.05 - R - 0.3, 4.0, 0.0)
+    base = np.hypot(*force_at(lidar, pose))
+    wide = np.hypot(*force_at(lidar, pose, robot=RobotConfig(radius_m=R + 0.1)))
+    assert 0 < base < wide
+
+
 @pytest.mark.parametrize("bearing_deg", range(0, 360, 30))
 def test_points_away_from_the_obstacle(bearing_deg):
     b = math.radians(bearing_deg)
@@ -75,7 +87,7 @@ def test_never_exceeds_the_limit():
     strong = FeedbackConfig(spring_gain_n=50.0, spring_max_n=50.0, ttc_max_n=50.0, max_force_n=7.0)
     for _ in range(150):
         pose = (*rng.uniform((0.2, 0.2), (7.8, 5.8)), rng.uniform(-math.pi, math.pi))
-        vel = (rng.uniform(-V_MAX, V_MAX), rng.uniform(-2.84, 2.84))
+        vel = (rng.uniform(-V_MAX, V_MAX), rng.uniform(-ROBOT.omega_max, ROBOT.omega_max))
         for cfg, limit in ((None, 10.0), (strong, 7.0)):
             fb = FeedbackRenderer(cfg)
             fb.update_scan(lidar.scan(pose), pose)

@@ -14,12 +14,13 @@ from app.teleop.mission import Mission
 from app.teleop.pilot import Pilot, PilotConfig, PilotState, path_of, pilot_step
 from sim.lidar import Lidar, LidarConfig
 from sim.raycast import RayCaster
-from sim.robot import limit_command
+from sim.robot import RobotConfig, limit_command
 from sim.world import Wall, WorldSpec, world_geometry
 from sim.world_file import load_world
 from sim.world_sim import WorldSim
 
 MAPPING = HandleMapping()
+ROBOT = MAPPING.robot
 K_ADMITTANCE = 800.0          # N/m: the thesis's admittance stiffness
 
 
@@ -54,7 +55,7 @@ def test_reaches_the_goal_of_the_open_world_straight():
     assert out["completed"] and out["collisions"] == 0
     straight = math.dist(spec.start_pose[:2], spec.goal_position) - spec.goal_radius
     assert out["path_length_m"] == pytest.approx(straight, rel=0.05)
-    assert out["completion_time_s"] < 1.2 * straight / 0.22
+    assert out["completion_time_s"] < 1.2 * straight / ROBOT.v_max
 
 
 def test_careful_pilot_completes_the_thesis_course_without_collisions():
@@ -79,11 +80,28 @@ def test_careful_slows_for_an_obstacle_ahead_careless_does_not():
     scan = lidar.scan(pose, noise=False)
     path = path_of(spec)
     (v_careful, _), _ = pilot_step(PilotConfig(careful=True), path, PilotState(), pose,
-                                   scan, pose)
+                                   scan, pose, robot=ROBOT)
     (v_careless, _), _ = pilot_step(PilotConfig(careful=False), path, PilotState(), pose,
-                                    scan, pose)
-    assert v_careless == pytest.approx(0.22)
+                                    scan, pose, robot=ROBOT)
+    assert v_careless == pytest.approx(ROBOT.v_max)   # cruises at the robot's top speed
     assert 0 < v_careful < 0.7 * v_careless
+    # The corridor and the clearance are the robot's: a wider disc is nearer the wall.
+    wide = RobotConfig(radius_m=0.2)
+    (v_wide, _), _ = pilot_step(PilotConfig(careful=True), path, PilotState(), pose,
+                                scan, pose, robot=wide)
+    assert v_wide < v_careful
+
+
+def test_cruise_speed_is_the_robots_unless_given():
+    spec = load_world("thesis-course")
+    path = path_of(spec)
+    pose = (*spec.start_pose[:2], math.atan2(*(path[1] - path[0])[::-1]))  # facing leg 1
+    slow = RobotConfig(v_max=0.1)
+    (v, _), _ = pilot_step(PilotConfig(careful=False), path, PilotState(), pose, robot=slow)
+    assert v == pytest.approx(0.1)
+    (v, _), _ = pilot_step(PilotConfig(careful=False, cruise_speed=0.05), path, PilotState(),
+                           pose, robot=slow)
+    assert v == pytest.approx(0.05)
 
 
 def test_pure_and_monotone_progress():
@@ -91,11 +109,11 @@ def test_pure_and_monotone_progress():
     path = path_of(spec)
     cfg = PilotConfig()
     pose = (2.35, 2.0, math.pi / 2)                 # on the second leg
-    a = pilot_step(cfg, path, PilotState(), pose)
-    b = pilot_step(cfg, path, PilotState(), pose)
+    a = pilot_step(cfg, path, PilotState(), pose, robot=ROBOT)
+    b = pilot_step(cfg, path, PilotState(), pose, robot=ROBOT)
     assert a == b and a[1].segment == 1
     # Progress never goes back, even from a pose near the first leg.
-    assert pilot_step(cfg, path, PilotState(3), (1.0, 0.7, 0.0))[1].segment >= 3
+    assert pilot_step(cfg, path, PilotState(3), (1.0, 0.7, 0.0), robot=ROBOT)[1].segment >= 3
 
 
 def test_wanted_handle_asks_for_the_wanted_velocity_within_travel():
@@ -115,5 +133,7 @@ def test_wanted_handle_asks_for_the_wanted_velocity_within_travel():
 def test_bad_config_is_an_input_error():
     with pytest.raises(InputError, match="lookahead_m"):
         PilotConfig(lookahead_m=0.0)
+    with pytest.raises(InputError, match="cruise_speed"):
+        PilotConfig(cruise_speed=0.0)
     with pytest.raises(InputError, match="stop_distance_m"):
         PilotConfig(stop_distance_m=1.0, slow_distance_m=0.5)
