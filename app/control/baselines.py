@@ -32,21 +32,24 @@ import numpy as np
 from app.control.controllers import (
     DISPLAY_NAMES,
     ControlError,
+    ControllerFactory,
     ControlOutput,
-    _FilteredDifference,
     _solve1,
 )
 from app.control.gains import Gains
+from app.control.observers import FilteredDifference, Observer
+from app.model.dynamics import NominalModel
 
 _ZEROS = np.zeros(6)
 _ZEROS.setflags(write=False)
-_NO_SATURATION = (False,) * 6
+_NO_SATURATION: tuple[bool, ...] = (False,) * 6
 
 
 class _PassiveController(ABC):
-    """Shared part: filtered-difference velocity, nominal model, J^-T and the clip."""
+    """Shared part: filtered-difference velocity, nominal model, J^-T and the clip
+    (an `app.control.controllers.Controller`)."""
 
-    def __init__(self, name: str, gains: Gains, dynamics, period: float,
+    def __init__(self, name: str, gains: Gains, dynamics: NominalModel, period: float,
                  leg_force_limit: float | None = None) -> None:
         self.name = name
         self.display_name = DISPLAY_NAMES.get(name, name)
@@ -54,7 +57,7 @@ class _PassiveController(ABC):
         self.dynamics = dynamics
         self.period = float(period)
         self.leg_force_limit = None if leg_force_limit is None else float(leg_force_limit)
-        self._velocity = _FilteredDifference(gains.velocity_filter_s)
+        self._velocity: Observer = FilteredDifference(gains.velocity_filter_s)
         self._u = np.zeros(6)
 
     @property
@@ -62,12 +65,13 @@ class _PassiveController(ABC):
         """u = M_o^-1 (F - V_o - G_o) of the last step (6,)."""
         return self._u
 
-    def reset(self, pose) -> None:
+    def reset(self, pose: np.ndarray) -> None:
         """Start from rest at the measured `pose` (6,)."""
         self._velocity.reset(np.asarray(pose, dtype=float))
         self._u = np.zeros(6)
 
-    def step(self, dt: float, pose_measured, X_d, Xd_dot, Xd_ddot, J) -> ControlOutput:
+    def step(self, dt: float, pose_measured: np.ndarray, X_d: np.ndarray, Xd_dot: np.ndarray,
+             Xd_ddot: np.ndarray, J: np.ndarray) -> ControlOutput:
         """One control period (see `SlidingModeController.step` for the arguments)."""
         v, _ = self._velocity.step(dt, pose_measured, self._u)
         e = np.asarray(X_d, dtype=float) - pose_measured
@@ -104,7 +108,8 @@ class _PassiveController(ABC):
 class ComputedTorque(_PassiveController):
     """PD plus nominal-model feedforward (see the module docstring)."""
 
-    def _acceleration(self, dt, e, ed, add):
+    def _acceleration(self, dt: float, e: np.ndarray, ed: np.ndarray,
+                      add: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         g = self.gains
         return add + g.ct_kd * ed + g.ct_kp * e, ed + (g.ct_kp / g.ct_kd) * e
 
@@ -112,30 +117,31 @@ class ComputedTorque(_PassiveController):
 class SuperTwisting(_PassiveController):
     """Levant's super-twisting algorithm on a linear surface (see the module docstring)."""
 
-    def reset(self, pose) -> None:
+    def reset(self, pose: np.ndarray) -> None:
         super().reset(pose)
         self._w = np.zeros(6)
         self._sign = np.zeros(6)
 
-    def _acceleration(self, dt, e, ed, add):
+    def _acceleration(self, dt: float, e: np.ndarray, ed: np.ndarray,
+                      add: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         g = self.gains
         sigma = ed + g.sta_c * e
         self._sign = np.sign(sigma)
         return add + g.sta_c * ed + g.sta_k1 * np.sqrt(np.abs(sigma)) * self._sign + self._w, sigma
 
-    def _after_step(self, dt, s, saturated):
+    def _after_step(self, dt: float, s: np.ndarray, saturated: tuple[bool, ...]) -> None:
         if not any(saturated):  # no integral wind-up against the force limit
             self._w = self._w + dt * self.gains.sta_k2 * self._sign
 
 
-def _factory(cls):
-    def make(name: str, gains: Gains, dynamics, period: float,
+def _factory(cls: type[_PassiveController]) -> ControllerFactory:
+    def make(name: str, gains: Gains, dynamics: NominalModel, period: float,
              leg_force_limit: float | None = None) -> _PassiveController:
         return cls(name, gains, dynamics, period, leg_force_limit)
     return make
 
 
-BASELINES = {
+BASELINES: dict[str, ControllerFactory] = {
     "computed-torque": _factory(ComputedTorque),
     "super-twisting": _factory(SuperTwisting),
 }

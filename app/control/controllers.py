@@ -31,23 +31,30 @@ recomputed from the clipped forces so the observer does not wind up.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, TypeAlias
 
 import numpy as np
 
 from app.control.gains import Gains
 from app.control.observers import ESO1, ESO2
-from app.core import observers as core_observers
 from app.core import sliding_mode as sm
 from app.core.arrays import f64
 from app.errors import HapticTeleopError, InputError
 from app.model.dynamics import NominalModel
 
-try:  # np.linalg.solve costs ~10 us here, mostly argument checking; its gufunc ~3 us
-    from numpy.linalg._umath_linalg import solve1 as _solve1
-except ImportError:  # pragma: no cover - other numpy layouts
-    _solve1 = np.linalg.solve
+
+def _fast_solve() -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """np.linalg.solve costs ~10 us here, mostly argument checking; its gufunc ~3 us."""
+    try:
+        from numpy.linalg._umath_linalg import solve1
+    except ImportError:  # pragma: no cover - other numpy layouts
+        return np.linalg.solve
+    return solve1
+
+
+_solve1 = _fast_solve()
 
 
 class ControlError(HapticTeleopError):
@@ -84,10 +91,11 @@ class Controller(Protocol):
     name: str
     display_name: str
 
-    def reset(self, pose) -> None:
+    def reset(self, pose: np.ndarray) -> None:
         """Start from rest at the measured pose (6,)."""
 
-    def step(self, dt: float, pose_measured, X_d, Xd_dot, Xd_ddot, J) -> ControlOutput:
+    def step(self, dt: float, pose_measured: np.ndarray, X_d: np.ndarray, Xd_dot: np.ndarray,
+             Xd_ddot: np.ndarray, J: np.ndarray) -> ControlOutput:
         """Leg forces for one period (see `SlidingModeController.step`)."""
 
     @property
@@ -106,26 +114,14 @@ DISPLAY_NAMES = {
 }
 
 
-class _FilteredDifference:
-    """Velocity of a sampled pose by a first-order filtered backward difference
-    (`app.core.observers.filtered_difference_step`); state [x_prev (6), v (6)]."""
-
-    def __init__(self, tau: float) -> None:
-        self.tau = float(tau)
-        self.state = np.zeros(12)
-
-    def reset(self, x1) -> None:
-        self.state[:6] = x1
-        self.state[6:] = 0.0
-
-    def step(self, dt: float, x1, u) -> tuple[np.ndarray, np.ndarray]:
-        core_observers.filtered_difference_step(self.tau, dt, self.state[:6], self.state[6:],
-                                                np.asarray(x1, dtype=float))
-        return self.state[6:].copy(), _ZEROS
-
-
-_ZEROS = np.zeros(6)
-_ZEROS.setflags(write=False)
+# A controller of the registry: (name, gains, nominal model, period [s], leg-force
+# limit [N] or None) -> the controller.
+ControllerFactory: TypeAlias = Callable[[str, Gains, NominalModel, float, float | None],
+                                        Controller]
+# The packed arguments of `app.core.sliding_mode.step` before dt: kinds, prm, H, w, state,
+# and the model's prm, Mc, Gc.
+KernelArrays: TypeAlias = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                np.ndarray, np.ndarray, np.ndarray]
 
 _OBSERVERS = {"eso1": sm.LINEAR, "eso2": sm.LINEAR, "difference": sm.DIFFERENCE}
 _LAWS = {"nrl": sm.NRL, "qprl": sm.QPRL, "dprl": sm.DPRL}
@@ -168,14 +164,14 @@ class SlidingModeController:
         self.prm = _pack_gains(g, self.leg_force_limit)
         self.state = np.zeros(sm.N_CS)   # u, filter x, filter v (app.core.sliding_mode CS_*)
         self._no_observer = np.zeros((1, 1)), np.zeros((4, 6))
-        self._arrays: tuple[np.ndarray, ...] | None = None
+        self._arrays: KernelArrays | None = None
 
     @property
     def acceleration_command(self) -> np.ndarray:
         """u = M_o^-1 (F - V_o - G_o) of the last step (6,): the observer's next input."""
         return self.state[sm.CS_U:sm.CS_U + 6].copy()
 
-    def reset(self, pose) -> None:
+    def reset(self, pose: np.ndarray) -> None:
         """Start from rest at the measured `pose` (6,): estimates zero, no force applied yet."""
         pose = np.asarray(pose, dtype=float)
         self.state[:] = 0.0
@@ -189,7 +185,7 @@ class SlidingModeController:
             return self._no_observer
         return self.observer.matrices(self.period)
 
-    def kernel_arrays(self, dt: float) -> tuple[np.ndarray, ...]:
+    def kernel_arrays(self, dt: float) -> KernelArrays:
         """The packed arguments of `app.core.sliding_mode.step` for period dt [s]:
         kinds, prm, H, w, state, and the model's prm, Mc, Gc."""
         if dt != self.period:
@@ -201,7 +197,8 @@ class SlidingModeController:
             self._arrays = (self.kinds, self.prm, H, w, self.state, m.prm, m.Mc, m.Gc)
         return self._arrays
 
-    def step(self, dt: float, pose_measured, X_d, Xd_dot, Xd_ddot, J) -> ControlOutput:
+    def step(self, dt: float, pose_measured: np.ndarray, X_d: np.ndarray, Xd_dot: np.ndarray,
+             Xd_ddot: np.ndarray, J: np.ndarray) -> ControlOutput:
         """One control period.
 
         dt: control period [s]; pose_measured: X (6,) from FK of the leg lengths;
@@ -250,15 +247,15 @@ def _pack_gains(g: Gains, leg_force_limit: float | None) -> np.ndarray:
 _NO_SATURATION = (False,) * 6
 
 
-def _factory(observer: str, law: str):
-    def make(name: str, gains: Gains, dynamics, period: float,
+def _factory(observer: str, law: str) -> ControllerFactory:
+    def make(name: str, gains: Gains, dynamics: NominalModel, period: float,
              leg_force_limit: float | None = None) -> SlidingModeController:
         return SlidingModeController(name, gains, dynamics, period, observer, law,
                                      leg_force_limit)
     return make
 
 
-CONTROLLERS = {
+CONTROLLERS: dict[str, ControllerFactory] = {
     "nftsmc": _factory("difference", "nrl"),
     "ftc-nftsmc1": _factory("eso1", "nrl"),
     "proposed": _factory("eso2", "nrl"),
@@ -267,8 +264,8 @@ CONTROLLERS = {
 }
 
 
-def make_controller(name: str, gains: Gains, dynamics, period: float,
-                    leg_force_limit: float | None = None) -> SlidingModeController:
+def make_controller(name: str, gains: Gains, dynamics: NominalModel, period: float,
+                    leg_force_limit: float | None = None) -> Controller:
     """The registry's controller `name` (see the module table).
 
     period: control period [s]; leg_force_limit: actuator bound [N] or None.

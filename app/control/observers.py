@@ -30,9 +30,14 @@ Lag: on a slowly varying disturbance x3_hat trails x3 by about 3 mu (ESO1,
 alpha = (3, 3, 1)) and 2 mu (ESO2, alpha = (1, 1): two first-order filters of
 time constant mu each), not mu. ESO1's gains must be Hurwitz (alpha1 alpha2 >
 alpha3); `eso1_hurwitz_problem` says why not.
+
+NFTSMC and the outside baselines have no ESO: `FilteredDifference` gives them the
+velocity. All three are `Observer`s.
 """
 
 from __future__ import annotations
+
+from typing import Protocol
 
 import numpy as np
 
@@ -42,6 +47,43 @@ from app.errors import HapticTeleopError
 
 class ObserverError(HapticTeleopError, ValueError):
     """Observer parameters or step size it cannot be used with."""
+
+
+class Observer(Protocol):
+    """Estimates of the six axes' velocity and lumped disturbance from the sampled pose."""
+
+    def reset(self, x1: np.ndarray) -> None:
+        """Start at rest at the measured pose x1 (6,): the estimates are zero."""
+
+    def step(self, dt: float, x1: np.ndarray,
+             u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Advance one period dt [s] to the measurement x1 (6,), with the acceleration
+        command u (6,) applied over it; (x2_hat (6,) [m/s, rad/s], x3_hat (6,)
+        [m/s^2, rad/s^2]) at the new tick."""
+
+
+class FilteredDifference:
+    """Velocity of a sampled pose by a first-order filtered backward difference with time
+    constant `tau` [s] (`app.core.observers.filtered_difference_step`); no disturbance
+    estimate (x3_hat = 0). State [x_prev (6), v (6)]."""
+
+    def __init__(self, tau: float) -> None:
+        self.tau = float(tau)
+        self.state = np.zeros(12)
+
+    def reset(self, x1: np.ndarray) -> None:
+        self.state[:6] = x1
+        self.state[6:] = 0.0
+
+    def step(self, dt: float, x1: np.ndarray,
+             u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        core_observers.filtered_difference_step(self.tau, dt, self.state[:6], self.state[6:],
+                                                np.asarray(x1, dtype=float))
+        return self.state[6:].copy(), _ZEROS
+
+
+_ZEROS = np.zeros(6)
+_ZEROS.setflags(write=False)
 
 
 def expm(a: np.ndarray) -> np.ndarray:
@@ -64,7 +106,8 @@ class _LinearObserver:
 
     n_axes = 6
 
-    def __init__(self, A, bx, bu, C, d) -> None:
+    def __init__(self, A: list[list[float]], bx: list[float], bu: list[float],
+                 C: list[list[float]], d: list[float]) -> None:
         self._A = np.asarray(A, dtype=float)
         self._bx = np.asarray(bx, dtype=float)
         self._bu = np.asarray(bu, dtype=float)
@@ -75,8 +118,9 @@ class _LinearObserver:
         self._n = n
         # columns: z (n), x1 at the previous tick, x1 now, u over the period
         self._w = np.zeros((n + 3, self.n_axes))
-        self._dt = None
-        self._h = None
+        self._dt: float | None = None
+        self._h = np.zeros((n + 2, n + 3))   # the step matrix, once discretized
+        self._last = np.zeros((2, self.n_axes))
 
     def discretize(self, dt: float) -> None:
         """The exact one-period step matrix for period dt [s]; ObserverError when dt is too
@@ -120,7 +164,8 @@ class _LinearObserver:
             self.discretize(dt)
         return self._h, self._w
 
-    def step(self, dt: float, x1, u) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, dt: float, x1: np.ndarray,
+             u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Advance one period to the measurement x1 (6,), u (6,) applied over the period.
 
         dt: period [s]. Returns (x2_hat (6,), x3_hat (6,)) at the new tick.
@@ -170,7 +215,8 @@ class ESO1(_LinearObserver):
         super().__init__(A=[[-a1, 1, 0], [-a2, 0, 1], [-a3, 0, 0]], bx=[a1, a2, a3],
                          bu=[0, 1, 0], C=[[0, 1, 0], [0, 0, 1]], d=[0, 0])
 
-    def reset(self, x1, x2=None, x3=None) -> None:
+    def reset(self, x1: np.ndarray, x2: np.ndarray | None = None,
+              x3: np.ndarray | None = None) -> None:
         """Start at the measured x1 (6,); velocity and disturbance estimates default to 0."""
         x1 = np.asarray(x1, dtype=float)
         z = np.zeros((3, 6))
@@ -193,7 +239,8 @@ class ESO2(_LinearObserver):
         super().__init__(A=[[-a1, 0], [-a2 * a1, -a2]], bx=[a1, a2 * a1], bu=[0, 1],
                          C=[[-a1, 0], [-a2 * a1, -a2]], d=[a1, a2 * a1])
 
-    def reset(self, x1, x2=None, x3=None) -> None:
+    def reset(self, x1: np.ndarray, x2: np.ndarray | None = None,
+              x3: np.ndarray | None = None) -> None:
         """Start at the measured x1 (6,); velocity and disturbance estimates default to 0."""
         x1 = np.asarray(x1, dtype=float)
         x2 = np.zeros(6) if x2 is None else np.asarray(x2, dtype=float)

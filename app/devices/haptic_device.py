@@ -90,6 +90,11 @@ class HapticDevice(ABC):
         at the handle's COM. Only devices with a simulated handle support it."""
         raise NotImplementedError(f"{type(self).__name__} has a real handle: a hand pushes it")
 
+    def true_pose(self) -> np.ndarray | None:
+        """The platform's actual pose (6,) [m, rad] where the backend knows it (a simulated
+        plant's ground truth), else None: a real device has only its encoders."""
+        return None
+
     @property
     def supports_virtual_hand(self) -> bool:
         return type(self).apply_handle_wrench is not HapticDevice.apply_handle_wrench

@@ -16,13 +16,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from app.control.controllers import make_controller
+from app.control.controllers import Controller, make_controller
 from app.control.faults import NO_FAULTS, Disturbance, FaultSet
 from app.control.gains import GAIN_PRESETS, Gains
 from app.devices.description import DeviceDescription
 from app.devices.haptic_device import HapticDevice
 from app.haptics.admittance import Admittance, AdmittanceConfig
 from app.haptics.loop import HapticLoop
+from app.haptics.operators import Operator
 from app.haptics.safety import SafetyConfig, SafetySupervisor
 from app.model.dynamics import NOMINAL_MODELS, nominal_model
 from app.model.wrench import HandleWrench
@@ -44,7 +45,8 @@ class HapticConfig:
             raise ValueError(f"nominal model {self.nominal!r}; expected one of {NOMINAL_MODELS}")
 
 
-def build_controller(desc: DeviceDescription, config: HapticConfig, period: float):
+def build_controller(desc: DeviceDescription, config: HapticConfig,
+                     period: float) -> Controller:
     return make_controller(config.controller, config.gains,
                            nominal_model(desc, config.nominal, model_file=config.nominal_file),
                            period,
@@ -52,7 +54,7 @@ def build_controller(desc: DeviceDescription, config: HapticConfig, period: floa
 
 
 def build_loop(device: HapticDevice, desc: DeviceDescription, config: HapticConfig,
-               operator=None) -> HapticLoop:
+               operator: Operator | None = None) -> HapticLoop:
     geometry = desc.geometry()
     return HapticLoop(
         device, geometry, build_controller(desc, config, device.period),

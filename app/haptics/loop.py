@@ -40,7 +40,8 @@ from app.core.safety import OFF as OFF_CODE
 from app.devices.haptic_device import HapticDevice
 from app.errors import HapticTeleopError
 from app.haptics.admittance import Admittance, Reference
-from app.haptics.safety import SafetySupervisor, motion_message
+from app.haptics.operators import Operator
+from app.haptics.safety import SafetyState, SafetySupervisor, motion_message
 from app.model.kinematics import KinematicsError, StewartGeometry, fk_failure, stroke_message
 from app.model.wrench import HandleWrench
 
@@ -74,7 +75,7 @@ class HapticSample:
     __slots__ = ("t", "_b", "safety_state", "safety_reason", "overload", "_controlled",
                  "_clamped", "_control")
 
-    def __init__(self, t: float, buffer: np.ndarray, safety_state: str,
+    def __init__(self, t: float, buffer: np.ndarray, safety_state: SafetyState,
                  safety_reason: str | None, overload: bool, controlled: bool,
                  clamped: str | None) -> None:
         self.t, self._b = t, buffer
@@ -119,7 +120,7 @@ class HapticSample:
 class HapticLoop:
     """One haptic device under admittance control with a fault-tolerant inner loop.
 
-    operator: an `app.haptics.operators` model pushing a simulated handle, or None.
+    operator: an `Operator` pushing a simulated handle, or None.
     trajectory: when given, the reference comes from it instead of the admittance
     (the reproduction's tracking runs; `app.haptics.tracking`).
     """
@@ -127,7 +128,7 @@ class HapticLoop:
     def __init__(self, device: HapticDevice, geometry: StewartGeometry, controller: Controller,
                  admittance: Admittance | None, handle_wrench: HandleWrench,
                  faults: FaultSet = NO_FAULTS, disturbance: Disturbance | None = None,
-                 operator=None, safety: SafetySupervisor | None = None,
+                 operator: Operator | None = None, safety: SafetySupervisor | None = None,
                  settle_time: float = 0.3, tare_time: float = 0.1,
                  trajectory: Trajectory | None = None) -> None:
         announce_compilation()
@@ -154,9 +155,10 @@ class HapticLoop:
         self._velocity = np.zeros(6)                 # x2_hat: the handle's velocity
         self._handle = handle_wrench.packed()
         self._static = (geometry.a, geometry.b, self._geo, self._home)
-        self._admittance_arrays = ((admittance.coef, admittance.limits, admittance.prm,
-                                    admittance.state) if admittance is not None else
-                                   (np.zeros((6, 10)), np.zeros(6), np.zeros(4), np.zeros(20)))
+        self._admittance_arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] = (
+            (admittance.coef, admittance.limits, admittance.prm,
+             admittance.state) if admittance is not None else
+            (np.zeros((6, 10)), np.zeros(6), np.zeros(4), np.zeros(20)))
         self._virtual_hand = device.supports_virtual_hand
 
     @property

@@ -1,7 +1,8 @@
 """Virtual force-sensor input: operator models that push the simulated handle.
 
-For users without a sensor (or without hands free): each model returns the
-wrench a simulated hand applies to the handle [fx, fy, fz, tx, ty, tz] in the
+For users without a sensor (or without hands free): each model is an
+`Operator` (the haptic loop and the session engine ask nothing else of one)
+and returns the wrench a simulated hand applies to the handle [fx, fy, fz, tx, ty, tz] in the
 base frame at the handle's COM, or None when the hand is off. The device
 applies it physically (`HapticDevice.apply_handle_wrench`), so the simulated
 F/T sensor measures it, as it would a real hand.
@@ -20,10 +21,36 @@ import functools
 import math
 import threading
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from app.haptics.signals import Channels
+from sim.world_sim import WorldSim
+
+
+class Operator(Protocol):
+    """Whoever pushes the simulated handle: what the haptic loop and the session engine ask.
+
+    Offsets are from home (6,) [m, rad]; wrenches [fx, fy, fz, tx, ty, tz] in the base
+    frame at the handle's COM [N, N m]. Operators without a script or without a view of
+    the world implement `reset` and `update` as no-ops.
+    """
+
+    def hand_wrench(self, t: float, handle_offset: np.ndarray,
+                    handle_velocity: np.ndarray) -> np.ndarray | None:
+        """The hand's wrench at loop time `t` [s] for the measured handle offset and its rate
+        [m/s, rad/s]; None: the hand is off the handle."""
+
+    def hand_target(self, t: float) -> np.ndarray | None:
+        """The offset (6,) the hand pulls the handle towards at `t` [s]; None when it has none
+        (it lets go, or pushes with a wrench whatever the handle does)."""
+
+    def reset(self) -> None:
+        """Back to the start of its script (a session's reset)."""
+
+    def update(self, world: WorldSim) -> None:
+        """Look at the robot's world, at the world rate (a pilot chooses its target)."""
 
 
 @dataclass(frozen=True)
@@ -71,8 +98,18 @@ class VirtualHand:
     target: Channels
     config: HandConfig = HandConfig()
 
-    def hand_wrench(self, t: float, handle_offset, handle_velocity) -> np.ndarray | None:
+    def hand_wrench(self, t: float, handle_offset: np.ndarray,
+                    handle_velocity: np.ndarray) -> np.ndarray | None:
         return spring_damper(self.config, self.target.value(t), handle_offset, handle_velocity)
+
+    def hand_target(self, t: float) -> np.ndarray | None:
+        return self.target.value(t)
+
+    def reset(self) -> None:
+        pass   # a function of time: nothing to rewind
+
+    def update(self, world: WorldSim) -> None:
+        pass
 
 
 @dataclass(frozen=True)
@@ -81,8 +118,18 @@ class ForceProfile:
 
     wrench: Channels
 
-    def hand_wrench(self, t: float, handle_offset, handle_velocity) -> np.ndarray | None:
+    def hand_wrench(self, t: float, handle_offset: np.ndarray,
+                    handle_velocity: np.ndarray) -> np.ndarray | None:
         return self.wrench.value(t)
+
+    def hand_target(self, t: float) -> np.ndarray | None:
+        return None   # it pushes, it does not hold a place
+
+    def reset(self) -> None:
+        pass   # a function of time: nothing to rewind
+
+    def update(self, world: WorldSim) -> None:
+        pass
 
 
 class LiveHand:
@@ -104,8 +151,8 @@ class LiveHand:
     def set_target(self, offset) -> None:
         """Grab (or move) the handle towards `offset` (6,) from home [m, rad]."""
         with self._lock:
-            self._from = self._current(self._now) if self._to is not None else np.asarray(
-                offset, float)
+            self._from = (self._current(self._now, self._to) if self._to is not None
+                          else np.asarray(offset, float))
             self._to = np.asarray(offset, float)
             self._t_set = self._now
 
@@ -113,17 +160,28 @@ class LiveHand:
         with self._lock:
             self._to = None
 
-    def _current(self, t: float) -> np.ndarray:
+    def _current(self, t: float, to: np.ndarray) -> np.ndarray:
+        """The target ramped from `_from` towards `to` at `t` [s]."""
         a = min(1.0, (t - self._t_set) / self.ramp) if self.ramp > 0 else 1.0
-        return self._from + a * (self._to - self._from)
+        return self._from + a * (to - self._from)
 
     def target(self, t: float) -> np.ndarray | None:
         with self._lock:
             self._now = t
-            return None if self._to is None else self._current(t)
+            return None if self._to is None else self._current(t, self._to)
 
-    def hand_wrench(self, t: float, handle_offset, handle_velocity) -> np.ndarray | None:
+    def hand_wrench(self, t: float, handle_offset: np.ndarray,
+                    handle_velocity: np.ndarray) -> np.ndarray | None:
         target = self.target(t)
         if target is None:
             return None
         return spring_damper(self.config, target, handle_offset, handle_velocity)
+
+    def hand_target(self, t: float) -> np.ndarray | None:
+        return self.target(t)
+
+    def reset(self) -> None:
+        self.release()
+
+    def update(self, world: WorldSim) -> None:
+        pass   # the UI moves it

@@ -13,12 +13,19 @@ never raises: the reason goes into `events`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
 from app.core import safety as kernels
 
-RUNNING, HOLDING, OFF = "running", "holding", "off"
+
+class SafetyState(StrEnum):
+    """The device's safety state; the values are what samples, snapshots and files show."""
+
+    RUNNING = "running"    # the controller drives the legs, within the limits
+    HOLDING = "holding"    # tripped: the legs are held with a damped law
+    OFF = "off"            # forces off, until the loop's reset
 
 
 @dataclass(frozen=True)
@@ -35,7 +42,7 @@ class SafetyConfig:
 class SafetyEvent:
     time: float       # [s]
     reason: str
-    state: str        # the state it led to
+    state: SafetyState   # the state it led to
 
 
 class SafetySupervisor:
@@ -54,8 +61,7 @@ class SafetySupervisor:
                              config.hold_average_time], dtype=float)
 
     @property
-    def state(self) -> str:
-        """running | holding | off."""
+    def state(self) -> SafetyState:
         return _STATES[int(self.ss[kernels.SS_CODE])]
 
     def reset(self) -> None:
@@ -73,18 +79,19 @@ class SafetySupervisor:
     def trip(self, t: float, reason: str) -> None:
         """Go to the safe state (once; later trips while safe are not recorded)."""
         if kernels.trip(self.ss, t):
-            self.events.append(SafetyEvent(t, reason, HOLDING))
+            self.events.append(SafetyEvent(t, reason, SafetyState.HOLDING))
 
     def tripped(self, t: float, reason: str) -> None:
         """Record the reason of a trip the tick's kernels made at time t."""
-        self.events.append(SafetyEvent(t, reason, HOLDING))
+        self.events.append(SafetyEvent(t, reason, SafetyState.HOLDING))
 
     def hold_ended(self, t: float) -> None:
         """Record that the hold time ended at t and forces went off."""
-        self.events.append(SafetyEvent(t, "hold time over: forces off", OFF))
+        self.events.append(SafetyEvent(t, "hold time over: forces off", SafetyState.OFF))
 
 
-_STATES = {kernels.RUNNING: RUNNING, kernels.HOLDING: HOLDING, kernels.OFF: OFF}
+_STATES = {kernels.RUNNING: SafetyState.RUNNING, kernels.HOLDING: SafetyState.HOLDING,
+           kernels.OFF: SafetyState.OFF}
 
 
 def motion_message(code: int, value: float, config: SafetyConfig) -> str | None:

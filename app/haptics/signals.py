@@ -1,7 +1,7 @@
 """Time signals for scripted operators: steps, ramps, sines, seeded band-limited noise, tables.
 
-Each signal is a frozen value with `value(t) -> float`; `Channels` bundles six
-of them into a wrench or pose offset. A table comes from a CSV file with a
+Each signal is a frozen value with `value(t) -> float` (a `Signal`); `Channels`
+bundles six of them into a wrench or pose offset. A table comes from a CSV file with a
 header `t,fx,fy,fz,tx,ty,tz` (or any subset of the named columns).
 """
 
@@ -12,6 +12,7 @@ import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
@@ -21,6 +22,13 @@ from sim.table import MAX_DURATION_S, read_text
 
 WRENCH_COLUMNS = ("fx", "fy", "fz", "tx", "ty", "tz")
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+class Signal(Protocol):
+    """A scalar function of session time; deterministic, so a run can be replayed."""
+
+    def value(self, t: float) -> float:
+        """The signal at t [s], in the unit of its channel (N, N m, m or rad)."""
 
 
 @dataclass(frozen=True)
@@ -164,7 +172,8 @@ class Table:
 class Channels:
     """Six signals, one per axis."""
 
-    signals: tuple = (Constant(),) * 6
+    signals: tuple[Signal, ...] = (Constant(),) * 6
+    _active: tuple[tuple[int, Signal], ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # Zero constants are skipped: most channels of an operator are idle.
@@ -174,7 +183,7 @@ class Channels:
 
     def value(self, t: float) -> np.ndarray:
         out = np.zeros(len(self.signals))
-        for i, s in self._active:  # type: ignore[attr-defined]  # set in __post_init__
+        for i, s in self._active:
             out[i] = s.value(t)
         return out
 
@@ -213,7 +222,7 @@ def read_csv_channels(path: str | Path, columns: tuple[str, ...] = WRENCH_COLUMN
     if len(bad):
         raise InputError(f"{path}: line {bad[0] + 3}: column t must increase strictly "
                          f"({times[bad[0] + 1]:g} after {times[bad[0]]:g})")
-    signals = []
+    signals: list[Signal] = []
     for name in columns:
         if name in header:
             signals.append(Table(tuple(times.tolist()),

@@ -121,7 +121,7 @@ def run_tracking(device: HapticDevice, controller: Controller, geometry: Stewart
     (default home), FK of the encoders, the controller, the safety limits, the
     faults, f_d, the device step. geometry: for FK and the Jacobian; progress(t) is
     called every `progress_every` seconds of simulated time. The plant's true pose
-    is recorded before each step when the device has one (`true_pose`).
+    is recorded before each step when the device knows it (`HapticDevice.true_pose`).
     """
     from app.haptics.loop import HapticLoop
 
@@ -132,7 +132,7 @@ def run_tracking(device: HapticDevice, controller: Controller, geometry: Stewart
     loop.reset(start_pose)
     dt = device.period
     n = int(round(duration / dt))
-    true_pose = getattr(device, "true_pose", None)
+    has_truth = device.true_pose() is not None
     rec = {k: np.empty((n, 6)) for k in ("x_d", "x_m", "x_t", "tau_c", "tau_a", "s",
                                          "x2", "x3", "u")}
     sat = np.zeros(n, dtype=bool)
@@ -142,7 +142,7 @@ def run_tracking(device: HapticDevice, controller: Controller, geometry: Stewart
         if progress is not None and t >= next_report:
             progress(t)
             next_report += progress_every
-        x_true = true_pose() if true_pose else None
+        x_true = device.true_pose() if has_truth else None
         sample = loop.tick()
         rec["x_d"][k] = sample.reference.pose
         rec["x_m"][k] = sample.pose
@@ -163,5 +163,5 @@ def run_tracking(device: HapticDevice, controller: Controller, geometry: Stewart
     events = loop.safety.events
     outcome = "ok" if not events else f"safe-stop: {events[0].reason} at {events[0].time:.2f} s"
     return TrackingResult(controller.display_name, np.arange(n) * dt, rec["x_d"], rec["x_m"],
-                          rec["x_t"], true_pose is not None, rec["tau_c"], rec["tau_a"],
+                          rec["x_t"], has_truth, rec["tau_c"], rec["tau_a"],
                           rec["s"], rec["x2"], rec["x3"], rec["u"], sat, outcome)

@@ -13,14 +13,17 @@ so the handle feels a force that changes every haptic tick without steps (one
 world period, 10 ms, of added latency). The same engine
 serves headless runs (`run`, as fast as possible) and the browser UI (paced
 in its own process, `app.session.process`). Commands (start, pause, reset,
-e-stop, controller, faults, feedback, live hand) take effect at the next tick.
+e-stop, controller, faults, feedback, live hand; the UI's are the dataclasses
+of `app.session.commands`) take effect at the next tick.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from enum import StrEnum
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,7 +34,8 @@ from app.control.metrics import MetricsAccumulator, onsets_of
 from app.devices.description import DeviceDescription
 from app.devices.haptic_device import HapticDevice
 from app.haptics.build import HapticConfig, build_controller, build_loop
-from app.haptics.operators import LiveHand
+from app.haptics.loop import HapticSample
+from app.haptics.operators import LiveHand, Operator
 from app.recording.snapshot import Snapshot
 from app.teleop.feedback import FeedbackConfig, FeedbackRenderer
 from app.teleop.mapping import HandleMapping
@@ -39,7 +43,18 @@ from app.teleop.mission import Mission
 from sim.world import WorldSpec
 from sim.world_sim import WorldSim, WorldSimConfig
 
-READY, RUNNING, PAUSED, STOPPED, DONE = "ready", "running", "paused", "stopped", "done"
+if TYPE_CHECKING:   # only a type here; the lidar is the world's
+    from sim.lidar import LaserScan
+
+
+class SessionState(StrEnum):
+    """Where a session is; the values are what snapshots, files and the UI show."""
+
+    READY = "ready"        # at rest at home, the world at its start
+    RUNNING = "running"    # the handle drives the robot, the mission clock runs
+    PAUSED = "paused"      # the device is live, the robot and the mission clock wait
+    STOPPED = "stopped"    # e-stopped: the device safe, the robot stopped
+    DONE = "done"          # the goal was reached
 
 
 def faults_from(faults: FaultSet, start: float) -> FaultSet:
@@ -51,14 +66,15 @@ def faults_from(faults: FaultSet, start: float) -> FaultSet:
 class SessionEngine:
     """One teleoperation session.
 
-    operator: None (a live hand the UI drives), or a scripted operator with
-    `hand_wrench(t, offset, velocity)` and optionally `update(engine)` called at
-    the world rate (the pilot uses it to look at the robot and the scan).
+    operator: None (a live hand the UI drives), or a scripted `Operator`; its
+    `update(world)` is called at the world rate (the pilot uses it to look at the
+    robot and the scan).
     """
 
     def __init__(self, device: HapticDevice, desc: DeviceDescription, world: WorldSpec,
                  haptic: HapticConfig | None = None, mapping: HandleMapping | None = None,
-                 feedback: FeedbackConfig | None = None, operator=None, seed: int = 0,
+                 feedback: FeedbackConfig | None = None, operator: Operator | None = None,
+                 seed: int = 0,
                  world_period: float = 0.01, feedback_gain: float = 1.0) -> None:
         self.device, self.desc, self.world_spec = device, desc, world
         self.haptic = haptic or HapticConfig()
@@ -74,11 +90,11 @@ class SessionEngine:
         self.world_ticks = max(1, int(round(world_period / device.period)))
         self.events: list[str] = []
         self.gains_preset = "simulation"
-        self.scenario = None  # the Scenario it was built from, when it was
-        self.on_tick: Callable | None = None
+        self.scenario: object | None = None  # the Scenario it was built from, when it was
+        self.on_tick: Callable[[SessionEngine], None] | None = None
         self.reset()
 
-    def _hand(self):
+    def _hand(self) -> Operator:
         return self.operator if self.operator is not None else self.live_hand
 
     # -- commands -------------------------------------------------------------------
@@ -88,39 +104,43 @@ class SessionEngine:
         self.world.reset()
         self.feedback.reset()
         self.mission.reset()
-        if self.operator is not None and hasattr(self.operator, "reset"):
+        if self.operator is not None:
             self.operator.reset()
         self.live_hand.release()
-        self.state = READY
+        self.state = SessionState.READY
         self.ticks = 0
         self.mission_time = 0.0  # [s] spent running
         self._world_phase = 0
         self._feedback_force = np.zeros(2)
         self._force_from = self._force_to = np.zeros(2)
-        self._last_scan = None
+        self._last_scan: LaserScan | None = None
         self._path = [self.world.robot_pose[:2]]
-        self.sample = self.loop.last
+        if self.loop.last is None:   # HapticLoop.reset ticks while it settles and tares
+            raise RuntimeError("the haptic loop made no tick at reset: settle_time + "
+                               "tare_time must be > 0")
+        self.sample: HapticSample = self.loop.last
         # chattering, leg forces, reaching, ESO peak of the run so far (docs/metrics.md)
         self.control_metrics = MetricsAccumulator(onsets_of(self.loop.faults))
         self.events.append("reset")
 
     def start(self) -> None:
-        if self.state in (READY, PAUSED):
-            self.state = RUNNING
+        if self.state in (SessionState.READY, SessionState.PAUSED):
+            self.state = SessionState.RUNNING
 
     def pause(self) -> None:
-        if self.state == RUNNING:
-            self.state = PAUSED
+        if self.state == SessionState.RUNNING:
+            self.state = SessionState.PAUSED
 
     def estop(self, reason: str = "e-stop pressed") -> None:
         """Device to the safe state (hold, then forces off), robot stopped."""
         self.loop.safety.trip(self.loop.t, reason)
         self.world.set_command(0.0, 0.0)
         self.live_hand.release()
-        self.state = STOPPED
+        self.state = SessionState.STOPPED
         self.events.append(reason)
 
-    def set_controller(self, name: str, preset: str | None = None, **overrides) -> None:
+    def set_controller(self, name: str, preset: str | None = None,
+                       **overrides: float) -> None:
         """Swap the inner-loop controller (observer state starts from the current pose)."""
         gains = GAIN_PRESETS[preset] if preset else self.haptic.gains
         gains = gains.replace(**overrides) if overrides else gains
@@ -158,7 +178,7 @@ class SessionEngine:
             self.feedback_gain = float(gain)
         self.events.append(f"feedback {'on' if enabled else 'off'} (gain {self.feedback_gain:g})")
 
-    def set_hand_target(self, offset) -> None:
+    def set_hand_target(self, offset: Sequence[float]) -> None:
         """The live hand grabs the handle towards `offset` (x, y[, z]) from home [m]."""
         full = np.zeros(6)
         full[:len(offset)] = offset
@@ -167,11 +187,11 @@ class SessionEngine:
     def release_hand(self) -> None:
         self.live_hand.release()
 
-    def set_operator(self, operator) -> None:
+    def set_operator(self, operator: Operator | None) -> None:
         """Replace the operator (None: the live hand) from the next tick."""
         self.operator = operator
         self.loop.operator = self._hand()
-        if operator is not None and hasattr(operator, "reset"):
+        if operator is not None:
             operator.reset()
 
     # -- the clock ------------------------------------------------------------------
@@ -184,7 +204,8 @@ class SessionEngine:
         the handle can be felt while ready or paused). The world and the mission clock
         advance only once started (the world also after an e-stop or the goal, so the
         robot stops physically)."""
-        world_live = self.state in (RUNNING, STOPPED, DONE)
+        world_live = self.state in (SessionState.RUNNING, SessionState.STOPPED,
+                                    SessionState.DONE)
         if world_live:
             if self._world_phase == 0:
                 self._world_step()
@@ -198,33 +219,34 @@ class SessionEngine:
         if s.control is not None:
             self.control_metrics.add(s.t, s.tau_command, s.control.s, s.control.x3_hat)
         self.ticks += 1
-        if self.state == RUNNING:
+        if self.state == SessionState.RUNNING:
             self.mission_time += self.device.period
         if self.on_tick is not None:
             self.on_tick(self)
 
     def _world_step(self) -> None:
         dt = self.world_ticks * self.device.period
-        if self.operator is not None and hasattr(self.operator, "update"):
-            self.operator.update(self)
-        if self.state == RUNNING and self.loop.safety.running:
-            x, y = self.sample.handle_offset[:2] if self.sample is not None else (0.0, 0.0)
+        if self.operator is not None:
+            self.operator.update(self.world)
+        if self.state == SessionState.RUNNING and self.loop.safety.running:
+            x, y = self.sample.handle_offset[:2]
             self.world.set_command(*self.mapping.command(float(x), float(y)))
         else:
             self.world.set_command(0.0, 0.0)
         self.world.step(dt)
         force = self._feedback_force
-        if self.state == RUNNING:
+        if self.state == SessionState.RUNNING:
             self.mission.update(self.mission_time, dt, self.world.robot_pose,
                                 self.world.clearance, math.hypot(force[0], force[1]),
                                 self.world.collisions)
-        if self.mission.completed and self.state == RUNNING:
-            self.state = DONE
+        if self.mission.completed and self.state == SessionState.RUNNING:
+            self.state = SessionState.DONE
             self.world.set_command(0.0, 0.0)
             self.events.append(f"goal reached at {self.mission.completion_time_s:.1f} s")
-        if self.world.latest_scan is not self._last_scan:
-            self._last_scan = self.world.latest_scan
-            self.feedback.update_scan(self._last_scan, self.world.scan_pose)
+        scan = self.world.latest_scan
+        if scan is not None and scan is not self._last_scan:
+            self._last_scan = scan
+            self.feedback.update_scan(scan, self.world.scan_pose)
         self._force_from = self._force_to
         self._force_to = self.feedback.force(self.world.robot_pose,
                                              self.world.robot_velocity) * self.feedback_gain
@@ -242,7 +264,7 @@ class SessionEngine:
             self.step()
             if progress is not None and k % every == 0:
                 progress(self.t)
-            if stop_at_goal and self.state == DONE:
+            if stop_at_goal and self.state == SessionState.DONE:
                 break
         if progress is not None:
             progress(self.t)
@@ -251,9 +273,7 @@ class SessionEngine:
     def snapshot(self) -> Snapshot:
         s, world, loop = self.sample, self.world, self.loop
         scan = world.latest_scan
-        hand = self._hand()
-        target = hand.target(self.t) if isinstance(hand, LiveHand) else getattr(
-            hand, "last_target", None)
+        target = self._hand().hand_target(self.t)
         safety = loop.safety
         status = self._status()
         return Snapshot(

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from app.errors import InputError
+from sim.world_sim import WorldSim
 
 MIN_PERIOD_S, MAX_PERIOD_S = 1e-4, 0.1  # a recording's tick period [s]
 MAX_REPLAY_WRENCH = 1e4                 # a recorded hand's force [N] or torque [N m]
@@ -46,13 +47,13 @@ def _check_wrenches(file: Path, wrenches: np.ndarray) -> np.ndarray:
 
 
 class ReplayOperator:
-    """Applies the recorded hand wrench of tick k at tick k; nothing after the end."""
+    """Applies the recorded hand wrench of tick k at tick k; nothing after the end
+    (an `app.haptics.operators.Operator`)."""
 
     def __init__(self, wrenches: np.ndarray, period: float, source: str = "<replay>") -> None:
         self.wrenches = np.asarray(wrenches, float)
         self.period = period
         self.source = source
-        self.last_target = None
 
     @staticmethod
     def load(path: str | Path) -> ReplayOperator:
@@ -81,9 +82,16 @@ class ReplayOperator:
                               str(file))
 
     def reset(self) -> None:
-        pass
+        pass   # indexed by loop time: a reset loop replays from the start
 
-    def hand_wrench(self, t: float, handle_offset, handle_velocity) -> np.ndarray | None:
+    def update(self, world: WorldSim) -> None:
+        pass   # the recording decides, not the world
+
+    def hand_target(self, t: float) -> np.ndarray | None:
+        return None   # a recorded wrench, not a place
+
+    def hand_wrench(self, t: float, handle_offset: np.ndarray,
+                    handle_velocity: np.ndarray) -> np.ndarray | None:
         k = int(round(t / self.period))
         if k >= len(self.wrenches):
             return None

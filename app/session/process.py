@@ -1,9 +1,10 @@
 """The session engine in its own process, paced at 1 kHz; snapshots out, commands in.
 
     main process (viser, 30 Hz UI)              engine process (spawned)
-    EngineProcess.send("start")   -- Queue -->  dispatch(engine, {"cmd": "start"})
+    EngineProcess.send(Start())   -- Queue -->  dispatch(engine, Start(), spec)
     EngineProcess.latest()  <-- shared memory --  snapshot + timing, ~30 Hz
 
+Commands are the frozen dataclasses of `app.session.commands`, applied by type.
 Why a process: in one process the GIL lets viser's setters push the 1 kHz
 loop's period p99 to about 5 ms (docs/ui.md).
 The snapshot channel is a seqlock over `multiprocessing.shared_memory`: the
@@ -33,10 +34,35 @@ import threading
 import time
 from dataclasses import dataclass
 from multiprocessing import shared_memory
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from app.errors import InputError
+from app.session.commands import (
+    ClearFaults,
+    Command,
+    CommandSink,
+    EStop,
+    InjectFaults,
+    LoadScenario,
+    Pause,
+    Quit,
+    ReleaseHand,
+    Reset,
+    SetController,
+    SetFeedback,
+    SetHandTarget,
+    SetLegFault,
+    SetWorld,
+    Start,
+    UseLiveHand,
+)
+
+if TYPE_CHECKING:   # the UI process imports this module; the engine's imports are heavy
+    from app.devices.haptic_device import HapticDevice
+    from app.recording.snapshot import Snapshot
+    from app.session.engine import SessionEngine
 
 HEADER = struct.Struct("<QQ")      # sequence number (odd while writing), payload length [B]
 CHANNEL_BYTES = 4 << 20
@@ -60,7 +86,7 @@ class EngineSpec:
     publish_hz: float = 30.0
 
 
-def build_engine(spec: EngineSpec, device=None):
+def build_engine(spec: EngineSpec, device: HapticDevice | None = None) -> SessionEngine:
     """A `SessionEngine` for `spec` (re-using `device` when given, e.g. on a world change).
 
     With a scenario file its whole session (device, controller, faults, world,
@@ -75,40 +101,70 @@ def build_engine(spec: EngineSpec, device=None):
         return from_scenario(load_scenario(spec.scenario), device=device)
     scenario = with_overrides(default_scenario(), world=spec.world, seed=spec.seed)
     if device is None:
-        device = open_device(spec.device, description_of(scenario), seed=spec.seed,
-                             **dict(spec.device_options))
+        options: dict[str, Any] = dict(spec.device_options)  # open_device checks each one
+        device = open_device(spec.device, description_of(scenario), seed=spec.seed, **options)
     return from_scenario(scenario, device=device)
 
 
-def dispatch(engine, msg: dict, spec: EngineSpec):
-    """Apply one command dict to `engine`; returns the engine (a new one for `set_world`).
+def dispatch(engine: SessionEngine, command: object, spec: EngineSpec) -> SessionEngine:
+    """Apply one command to `engine`; returns the engine (a new one for `SetWorld` and
+    `LoadScenario`, built on the same device).
 
-    Bad commands become an `error: ...` event in the snapshot, never a crash.
+    Bad commands (and anything that is not a `Command`) become an `error: ...` event in
+    the snapshot, never a crash.
     """
+    try:
+        match command:
+            case SetWorld(name=name):
+                engine.device.forces_off()
+                return build_engine(dataclasses.replace(spec, world=name, scenario=None),
+                                    device=engine.device)
+            case LoadScenario(path=path):
+                engine.device.forces_off()
+                return build_engine(dataclasses.replace(spec, scenario=path),
+                                    device=engine.device)
+            case _:
+                apply(engine, command)
+    except (InputError, KeyError, TypeError, ValueError) as exc:
+        engine.events.append(f"error: {type(command).__name__}: {exc}")
+    return engine
+
+
+def apply(engine: SessionEngine, command: object) -> None:
+    """One command that keeps the engine, by its type; an `InputError` for anything else."""
     from app.control.faults import FAULT_PRESETS
 
-    cmd, args = msg.get("cmd"), {k: v for k, v in msg.items() if k != "cmd"}
-    try:
-        if cmd == "set_world":
-            engine.device.forces_off()
-            return build_engine(dataclasses.replace(spec, world=args["name"], scenario=None),
-                                device=engine.device)
-        if cmd == "load_scenario":
-            engine.device.forces_off()
-            return build_engine(dataclasses.replace(spec, scenario=args["path"]),
-                                device=engine.device)
-        if cmd == "inject_faults":
-            engine.inject_faults(FAULT_PRESETS[args["preset"]])
-        elif cmd == "set_hand_target":
-            engine.set_hand_target(tuple(args["offset"]))
-        elif cmd in ("start", "pause", "reset", "estop", "set_controller", "set_leg_fault",
-                     "clear_faults", "set_feedback", "release_hand", "set_operator"):
-            getattr(engine, cmd)(**args)
-        else:
-            raise InputError(f"unknown command {cmd!r}")
-    except (InputError, KeyError, TypeError, ValueError) as exc:
-        engine.events.append(f"error: {cmd}: {exc}")
-    return engine
+    match command:
+        case Start():
+            engine.start()
+        case Pause():
+            engine.pause()
+        case Reset():
+            engine.reset()
+        case EStop(reason=reason):
+            engine.estop(reason)
+        case SetController(name=name, preset=preset):
+            engine.set_controller(name, preset)
+        case InjectFaults(preset=preset):
+            if preset not in FAULT_PRESETS:
+                raise InputError(f"unknown fault preset {preset!r}; known: "
+                                 f"{', '.join(FAULT_PRESETS)}")
+            engine.inject_faults(FAULT_PRESETS[preset])
+        case ClearFaults():
+            engine.clear_faults()
+        case SetLegFault(leg=leg, rho=rho, bias=bias):
+            engine.set_leg_fault(leg, rho, bias)
+        case SetFeedback(enabled=enabled, gain=gain):
+            engine.set_feedback(enabled, gain)
+        case SetHandTarget(offset=offset):
+            engine.set_hand_target(tuple(offset))
+        case ReleaseHand():
+            engine.release_hand()
+        case UseLiveHand():
+            engine.set_operator(None)
+        case _:
+            raise InputError(f"unknown command {command!r}; send one of the dataclasses of "
+                             "app.session.commands")
 
 
 class SnapshotChannel:
@@ -121,22 +177,29 @@ class SnapshotChannel:
         self._seq = 0
         self._last_read = 0
         if self.owner:
-            HEADER.pack_into(self.shm.buf, 0, 0, 0)
+            HEADER.pack_into(self._buf, 0, 0, 0)
 
-    def write(self, obj) -> None:
+    @property
+    def _buf(self) -> memoryview:
+        buf = self.shm.buf
+        if buf is None:   # only after close()
+            raise RuntimeError("snapshot channel used after close()")
+        return buf
+
+    def write(self, obj: object) -> None:
         data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
         if len(data) > self.shm.size - HEADER.size:
             return   # never expected: a path of 60 000 points; skip rather than corrupt
-        buf = self.shm.buf
+        buf = self._buf
         self._seq += 1
         HEADER.pack_into(buf, 0, self._seq, 0)                     # odd: writing
         buf[HEADER.size:HEADER.size + len(data)] = data
         self._seq += 1
         HEADER.pack_into(buf, 0, self._seq, len(data))
 
-    def read(self):
+    def read(self) -> Any:
         """The newest object not read yet, or None."""
-        buf = self.shm.buf
+        buf = self._buf
         for _ in range(100):
             seq, n = HEADER.unpack_from(buf, 0)
             if seq == self._last_read or seq == 0:
@@ -173,7 +236,7 @@ class LoopTimer:
         self._prev = t_start
         self.n += 1
 
-    def stats(self) -> dict:
+    def stats(self) -> dict[str, Any]:
         k = min(self.n, WINDOW)
         if k < 2:
             return {"loop_rate_hz": 0.0, "tick_p50_ms": 0.0, "tick_p99_ms": 0.0,
@@ -188,8 +251,9 @@ class LoopTimer:
                 "overruns": self.overruns}
 
 
-def publish(channel: SnapshotChannel, engine, timer: LoopTimer, scheduling: str) -> None:
-    stats = timer.stats()
+def publish(channel: SnapshotChannel, engine: SessionEngine, timer: LoopTimer,
+            scheduling: str) -> None:
+    stats: dict[str, Any] = timer.stats()
     stats["scheduling"] = scheduling
     snap = dataclasses.replace(engine.snapshot(), loop_rate_hz=stats["loop_rate_hz"],
                                tick_p50_ms=stats["tick_p50_ms"],
@@ -197,8 +261,9 @@ def publish(channel: SnapshotChannel, engine, timer: LoopTimer, scheduling: str)
     channel.write((snap, stats))
 
 
-def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
-    """The engine process: build, then tick at the device period until `stop` or "quit"."""
+def serve(spec: EngineSpec, commands: mp.Queue, shm_name: str, stop: threading.Event,
+          ready: threading.Event) -> None:
+    """The engine process: build, then tick at the device period until `stop` or `Quit`."""
     from app.session.priority import raise_priority
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the main process orders the shutdown
@@ -223,18 +288,18 @@ def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
     publish(channel, engine, timer, scheduling)
     ready.set()
     deadline = time.perf_counter()
-    failure = None
+    failure: str | None = None
     try:
         while not stop.is_set():
             while True:
                 try:
-                    msg = commands.get_nowait()
+                    command = commands.get_nowait()
                 except queue.Empty:
                     break
-                if msg.get("cmd") == "quit":
+                if isinstance(command, Quit):
                     stop.set()
                     break
-                engine = dispatch(engine, msg, spec)
+                engine = dispatch(engine, command, spec)
             t0 = time.perf_counter()
             engine.step()
             timer.record(t0, time.perf_counter())
@@ -265,12 +330,35 @@ def serve(spec: EngineSpec, commands, shm_name: str, stop, ready) -> None:
         channel.close()
 
 
-class EngineProcess:
-    """Handle on the engine process, used by the main (UI) process.
+class EngineHandle(CommandSink, Protocol):
+    """What the UI asks of the engine (an `EngineProcess`, or a test's stand-in)."""
 
-    `send(cmd, **args)` queues a command; `latest()` returns (Snapshot, timing dict)
-    when a new one arrived, else None; `shutdown()` e-stops, stops and joins.
-    `death` describes an engine that stopped without being told to (else None);
+    spec: EngineSpec
+    current: tuple[Snapshot, dict[str, Any]]   # the newest (snapshot, timing) read
+
+    @property
+    def alive(self) -> bool:
+        """Whether the engine process runs."""
+
+    def latest(self) -> tuple[Snapshot, dict[str, Any]] | None:
+        """A new (snapshot, timing) since the last call, else None."""
+
+    def note_death(self) -> str | None:
+        """How the engine died, if it did without being told to; else None."""
+
+    def restart(self) -> None:
+        """A fresh engine (InputError or RuntimeError if it cannot start)."""
+
+    def shutdown(self) -> None:
+        """E-stop, stop and join the engine."""
+
+
+class EngineProcess:
+    """Handle on the engine process, used by the main (UI) process (an `EngineHandle`).
+
+    `send(command)` queues an `app.session.commands.Command`; `latest()` returns
+    (Snapshot, timing dict) when a new one arrived, else None; `shutdown()` e-stops,
+    stops and joins. `death` describes an engine that stopped without being told to (else None);
     `deaths` lists every such death of this handle; `restart()` starts a new one.
     """
 
@@ -313,12 +401,12 @@ class EngineProcess:
         self.current = first
         self._reading = True
 
-    def send(self, cmd: str, **args) -> None:
+    def send(self, command: Command) -> None:
         with self._lock:
             if self.process.is_alive():
-                self.commands.put({"cmd": cmd, **args})
+                self.commands.put(command)
 
-    def latest(self):
+    def latest(self) -> tuple[Snapshot, dict[str, Any]] | None:
         with self._lock:
             got = self.channel.read() if self._open and self._reading else None
         if isinstance(got, tuple) and got[0] == "died":
@@ -364,9 +452,9 @@ class EngineProcess:
     def shutdown(self, timeout_s: float = 5.0) -> None:
         """Device to its safe state first (e-stop), then stop the loop, then close."""
         if self.process.is_alive():
-            self.commands.put({"cmd": "estop", "reason": "shutdown"})
+            self.commands.put(EStop("shutdown"))
             time.sleep(0.05)
-            self.commands.put({"cmd": "quit"})
+            self.commands.put(Quit())
             self._stop.set()
             self.process.join(timeout_s)
             if self.process.is_alive():

@@ -17,13 +17,14 @@ import numpy as np
 
 from app.haptics.operators import HandConfig, spring_damper
 from app.teleop.pilot import Pilot
+from sim.world_sim import WorldSim
 
 PILOT_MAX_FORCE = 10.0  # [N]
 
 
 class PilotOperator:
-    """pilot: the route follower; hand: the virtual hand's spring; admittance_stiffness
-    [N/m]: the device's K for x and y (to lean in by)."""
+    """An `app.haptics.operators.Operator`. pilot: the route follower; hand: the virtual
+    hand's spring; admittance_stiffness [N/m]: the device's K for x and y (to lean in by)."""
 
     def __init__(self, pilot: Pilot, hand: HandConfig | None = None,
                  admittance_stiffness: float = 800.0) -> None:
@@ -37,13 +38,16 @@ class PilotOperator:
         self.pilot.reset()
         self.last_target = np.zeros(6)
 
-    def update(self, engine) -> None:
+    def update(self, world: WorldSim) -> None:
         """Look at the robot and the latest scan; choose where to hold the handle."""
-        world = engine.world
         x, y = self.pilot.wanted_handle(world.robot_pose, world.latest_scan, world.scan_pose)
         target = np.zeros(6)
         target[0], target[1] = x * self.gain[0], y * self.gain[1]
         self.last_target = target
 
-    def hand_wrench(self, t: float, handle_offset, handle_velocity) -> np.ndarray:
+    def hand_target(self, t: float) -> np.ndarray | None:
+        return self.last_target
+
+    def hand_wrench(self, t: float, handle_offset: np.ndarray,
+                    handle_velocity: np.ndarray) -> np.ndarray | None:
         return spring_damper(self.hand, self.last_target, handle_offset, handle_velocity)

@@ -24,6 +24,8 @@ from app.errors import InputError
 from app.scene.view import SceneView
 from app.session.build import description_of
 from app.session.scenario import default_scenario, load_scenario
+from app.session.commands import Command, SetWorld
+from app.session.process import EngineHandle
 from app.ui.control_lock import ControlLock, WidgetGate
 from app.ui.hand import HandInput
 from app.ui.minimap import Minimap
@@ -35,9 +37,9 @@ from sim.world_file import load_world
 
 
 class UiApp:
-    """engine: an `EngineProcess` (send, latest, current, alive, spec, shutdown)."""
+    """engine: the engine process's handle (an `EngineHandle`: `EngineProcess`)."""
 
-    def __init__(self, engine, host: str = "127.0.0.1", port: int = 8080,
+    def __init__(self, engine: EngineHandle, host: str = "127.0.0.1", port: int = 8080,
                  frame_hz: float = 30.0, foxglove_port: int | None = None) -> None:
         self.engine = engine
         self.frame_hz = frame_hz
@@ -84,13 +86,13 @@ class UiApp:
         return self.server.get_port()
 
     # -- commands -----------------------------------------------------------------------
-    def send(self, cmd: str, **args) -> None:
-        self.engine.send(cmd, **args)
+    def send(self, command: Command) -> None:
+        self.engine.send(command)
 
     def set_world(self, name: str) -> None:
         if name != self.engine.current[0].world_name:
             self.hand.release()
-            self.send("set_world", name=name)
+            self.send(SetWorld(name))
 
     def camera_names(self) -> tuple[str, ...]:
         return self.views.names()

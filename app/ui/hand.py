@@ -2,7 +2,7 @@
 
 The gizmo is the virtual hand. Its displacement from the handle tip at home,
 times `HAND_GAIN`, is the hand target offset sent to the engine
-(`set_hand_target`); the simulated hand's spring pulls the handle towards it,
+(`SetHandTarget`); the simulated hand's spring pulls the handle towards it,
 so the F/T sensor measures the wrench and the admittance loop moves the
 handle. Drag end (and the controller's disconnect) releases the hand: the
 handle re-centres and the robot stops. While nobody drags, the gizmo rides
@@ -20,8 +20,14 @@ own last gizmo pose, never one another client wrote into the shared handle).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import viser
+
+from app.scene.view import SceneView
+from app.session.commands import Command, ReleaseHand, SetHandTarget
+from app.ui.control_lock import WidgetGate
 
 HAND_GAIN = 0.25          # target offset [m] per metre of gizmo drag
 MAX_TARGET_M = 0.03       # clamp of the target offset per axis [m]
@@ -35,10 +41,11 @@ def target_from_drag(displacement) -> tuple[float, float]:
 
 
 class HandInput:
-    """The gizmo and the push sliders; `send(cmd, **args)` goes to the engine; `gate` is the
+    """The gizmo and the push sliders; `send(command)` goes to the engine; `gate` is the
     UI's `WidgetGate` (and its lock)."""
 
-    def __init__(self, server: viser.ViserServer, scene, send, gate) -> None:
+    def __init__(self, server: viser.ViserServer, scene: SceneView,
+                 send: Callable[[Command], None], gate: WidgetGate) -> None:
         from viser._messages import TransformControlsUpdateMessage
 
         self.server, self.scene, self.send = server, scene, send
@@ -74,7 +81,7 @@ class HandInput:
         if self.lock.allowed(client_id):
             self._pose = np.asarray(message.position, float)
             self.dragging = client_id
-            self.send("set_hand_target", offset=target_from_drag(self._pose - self.rest))
+            self.send(SetHandTarget(target_from_drag(self._pose - self.rest)))
         else:
             self.gizmo.position = self._pose if self.dragging is not None else self.rest
 
@@ -84,11 +91,11 @@ class HandInput:
             return
         if event.phase == "end":
             self.dragging = None
-            self.send("release_hand")
+            self.send(ReleaseHand())
 
     def _push_target(self) -> None:
         v = self.gate.value
-        self.send("set_hand_target", offset=(v(self.push_x) / 1e3, v(self.push_y) / 1e3))
+        self.send(SetHandTarget((v(self.push_x) / 1e3, v(self.push_y) / 1e3)))
 
     def _push_moved(self) -> None:
         if self.gate.value(self.push):
@@ -98,13 +105,13 @@ class HandInput:
         if self.gate.value(self.push):
             self._push_target()
         else:
-            self.send("release_hand")
+            self.send(ReleaseHand())
 
     def release(self) -> None:
         """Deadman: let go (controller left, or control changed hands)."""
         self.dragging = None
         self.gate.show(self.push, False)
-        self.send("release_hand")
+        self.send(ReleaseHand())
 
     def update(self, snap) -> None:
         """The gizmo rides on the handle tip while nobody drags it."""

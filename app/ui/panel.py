@@ -10,7 +10,9 @@ live one, so all clients keep showing what the engine runs.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import viser
 
@@ -18,7 +20,25 @@ from app.control.controllers import DISPLAY_NAMES
 from app.control.faults import FAULT_PRESETS
 from app.control.gains import GAIN_PRESETS
 from app.errors import InputError
+from app.haptics.safety import SafetyState
+from app.session.commands import (
+    ClearFaults,
+    Command,
+    EStop,
+    InjectFaults,
+    LoadScenario,
+    Pause,
+    Reset,
+    SetController,
+    SetFeedback,
+    SetLegFault,
+    Start,
+    UseLiveHand,
+)
 from sim.world_file import shipped_worlds
+
+if TYPE_CHECKING:   # the app builds the panel
+    from app.ui.app import UiApp
 
 CONTROLLER_KEYS = {v: k for k, v in DISPLAY_NAMES.items()}
 
@@ -50,7 +70,7 @@ def status_text(snap, timing: dict, engine_down: str | None = None) -> str:
         return (f"**Status:** engine process {engine_down} · the device is not driven · "
                 "press Restart engine")
     device = snap.safety_state
-    if snap.safety_reason and device != "running":
+    if snap.safety_reason and device != SafetyState.RUNNING:
         device += f" ({snap.safety_reason})"
     x, y, _ = snap.robot_pose
     m = snap.mission
@@ -82,14 +102,14 @@ def _control_line(snap) -> str:
 class Panel:
     """Builds the Control tab's widgets; `app` supplies send(), lock, hand, recorder, cameras."""
 
-    def __init__(self, server: viser.ViserServer, app) -> None:
+    def __init__(self, server: viser.ViserServer, app: UiApp) -> None:
         self.server, self.app = server, app
         gui = server.gui
         self.status = gui.add_markdown("**Status:** starting")
         self.faulty = gui.add_markdown("**Faulty legs:** none")
         self.control = gui.add_markdown("**Control:** nobody")
         self.take = gui.add_button("Take control", icon=viser.Icon.HAND_STOP)
-        self.take.on_click(lambda e: e.client_id is not None and app.lock.take(e.client_id))
+        self.take.on_click(self._take)
         self.restart = gui.add_button("Restart engine", color="orange", visible=False,
                                       icon=viser.Icon.REFRESH)
         self.restart.on_click(self._restart)
@@ -103,34 +123,30 @@ class Panel:
                                              description="device to its safe state")
             self.world = gui.add_dropdown("World", tuple(shipped_worlds()),
                                           initial_value=app.world_name)
-        self._button(self.start, "start")
-        self._button(self.pause, "pause")
-        self._button(self.reset, "reset")
-        self.estop.on_click(lambda e: app.send("estop", reason="e-stop pressed"))
-        self.estop_key.on_trigger(lambda e: app.send("estop", reason="e-stop (Space)"))
+        self._button(self.start, Start)
+        self._button(self.pause, Pause)
+        self._button(self.reset, Reset)
+        self.estop.on_click(lambda e: app.send(EStop("e-stop pressed")))
+        self.estop_key.on_trigger(lambda e: app.send(EStop("e-stop (Space)")))
         self._guard(self.world, lambda: app.set_world(self._v(self.world)))
         with gui.add_folder("Controller"):
             self.controller = gui.add_dropdown("Controller", tuple(CONTROLLER_KEYS),
                                                initial_value=DISPLAY_NAMES["proposed"])
             self.gains = gui.add_dropdown("Gain preset", tuple(GAIN_PRESETS),
                                           initial_value="simulation")
-        for h in (self.controller, self.gains):
-            self._guard(h, lambda: app.send(
-                "set_controller", name=CONTROLLER_KEYS[self._v(self.controller)],
-                preset=self._v(self.gains)))
+        for dropdown in (self.controller, self.gains):
+            self._guard(dropdown, lambda: app.send(self._controller_command()))
         self._faults(gui)
         with gui.add_folder("Force feedback"):
             self.fb_on = gui.add_checkbox("Feedback on", True)
             self.fb_gain = gui.add_slider("Feedback gain", min=0.0, max=3.0, step=0.1,
                                           initial_value=1.0)
         for h in (self.fb_on, self.fb_gain):
-            self._guard(h, lambda: app.send("set_feedback", enabled=self._v(self.fb_on),
-                                            gain=self._v(self.fb_gain)))
+            self._guard(h, lambda: app.send(self._feedback_command()))
         self._scenario_and_record(gui)
         with gui.add_folder("Camera", expand_by_default=False):
             for name in app.camera_names():
-                gui.add_button(name).on_click(
-                    lambda e, n=name: e.client is not None and app.set_camera(e.client, n))
+                gui.add_button(name).on_click(self._camera_button(name))
         self.events = gui.add_markdown("")
 
     def _faults(self, gui) -> None:
@@ -145,19 +161,24 @@ class Panel:
             self.rho = gui.add_slider("Leg rho", min=0.0, max=0.9, step=0.05, initial_value=0.0)
             self.bias = gui.add_slider("Leg bias f [N]", min=-5.0, max=5.0, step=0.1,
                                        initial_value=0.0)
-        self._button(inject, "inject_faults", lambda: {"preset": self._v(self.fault_preset)})
-        self._button(clear, "clear_faults")
+        self._button(inject, lambda: InjectFaults(self._v(self.fault_preset)))
+        self._button(clear, ClearFaults)
         self._guard(self.fault_preset)
         self._guard(self.leg, self._show_leg)
         for h in (self.rho, self.bias):
-            self._guard(h, lambda: app.send("set_leg_fault", leg=int(self._v(self.leg)),
-                                            rho=self._v(self.rho), bias=self._v(self.bias)))
+            self._guard(h, lambda: app.send(SetLegFault(int(self._v(self.leg)),
+                                                        self._v(self.rho), self._v(self.bias))))
+
+    def _controller_command(self) -> SetController:
+        return SetController(CONTROLLER_KEYS[self._v(self.controller)], self._v(self.gains))
+
+    def _feedback_command(self) -> SetFeedback:
+        return SetFeedback(bool(self._v(self.fb_on)), float(self._v(self.fb_gain)))
 
     def resend(self) -> None:
         """After an engine restart: the new engine runs what the widgets show."""
-        self.app.send("set_controller", name=CONTROLLER_KEYS[self._v(self.controller)],
-                      preset=self._v(self.gains))
-        self.app.send("set_feedback", enabled=self._v(self.fb_on), gain=self._v(self.fb_gain))
+        self.app.send(self._controller_command())
+        self.app.send(self._feedback_command())
         self._show_leg()
 
     def _show_leg(self) -> None:
@@ -175,7 +196,7 @@ class Panel:
             live = gui.add_button("Live hand")
         self._guard(self.scenario_path)
         run.on_click(self._run_scenario)
-        self._button(live, "set_operator", lambda: {"operator": None})
+        self._button(live, UseLiveHand)
         with gui.add_folder("Record", expand_by_default=False):
             self.record = gui.add_button("Start recording", icon=viser.Icon.PLAYER_RECORD)
             self.get_viser = gui.add_button("Download .viser", disabled=True)
@@ -192,13 +213,24 @@ class Panel:
             "session.csv", app.recorder.csv_text().encode()))
 
     # -- helpers ----------------------------------------------------------------------
-    def _button(self, button, cmd: str, args=dict) -> None:
-        def click(event) -> None:
+    def _button(self, button: viser.GuiButtonHandle, command: Callable[[], Command]) -> None:
+        """A click from the controller sends `command()` (made at the click: current values)."""
+        def click(event: viser.GuiEvent) -> None:
             if self.app.lock.allowed(event.client_id):
-                self.app.send(cmd, **args())
+                self.app.send(command())
             else:
                 self.app.refuse(event.client)
         button.on_click(click)
+
+    def _take(self, event: viser.GuiEvent) -> None:
+        if event.client_id is not None:
+            self.app.lock.take(event.client_id)
+
+    def _camera_button(self, name: str) -> Callable[[viser.GuiEvent], None]:
+        def click(event: viser.GuiEvent) -> None:
+            if event.client is not None:
+                self.app.set_camera(event.client, name)
+        return click
 
     def _guard(self, handle, apply=None) -> None:
         """`apply()` after a change from the controller; anyone else's is put back."""
@@ -229,8 +261,8 @@ class Panel:
                 event.client.add_notification("Scenario", str(exc), color="red",
                                               auto_close_seconds=5.0)
             return
-        self.app.send("load_scenario", path=str(path.resolve()))
-        self.app.send("start")
+        self.app.send(LoadScenario(str(path.resolve())))
+        self.app.send(Start())
 
     def _toggle_record(self, event) -> None:
         if not self.app.lock.allowed(event.client_id):

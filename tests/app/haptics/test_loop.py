@@ -6,8 +6,10 @@ from app.devices.ideal import IdealDevice
 from app.devices.simulated import SimulatedDevice
 from app.haptics.build import HapticConfig, build_loop
 from app.haptics.operators import HandConfig, VirtualHand
-from app.haptics.safety import HOLDING, OFF, RUNNING
+from app.haptics.safety import SafetyState
 from app.haptics.signals import Channels, Constant, Step
+
+RUNNING, HOLDING, OFF = SafetyState.RUNNING, SafetyState.HOLDING, SafetyState.OFF
 
 HAND = HandConfig()
 TARGET = Channels((Step(0.010, 0.5),) + (Constant(),) * 5)  # +10 mm in x from 0.5 s

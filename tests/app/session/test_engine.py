@@ -1,14 +1,19 @@
 """The session engine's commands and snapshot, on short runs of the default session."""
 
+import json
 import pickle
 
 import numpy as np
 import pytest
 
 from app.control.faults import FAULT_PRESETS
+from app.haptics.safety import SafetyState
 from app.session.build import build_engine
-from app.session.engine import PAUSED, READY, RUNNING, STOPPED
+from app.session.engine import SessionState
 from app.session.scenario import default_scenario
+
+READY, RUNNING, PAUSED, STOPPED = (SessionState.READY, SessionState.RUNNING,
+                                   SessionState.PAUSED, SessionState.STOPPED)
 
 
 @pytest.fixture
@@ -63,7 +68,7 @@ def test_estop_holds_then_turns_forces_off_and_stops_the_robot(engine):
     engine.estop()
     ticks(engine, 1.0)
     snap = engine.snapshot()
-    assert snap.state == STOPPED and snap.safety_state == "off"
+    assert snap.state == STOPPED and snap.safety_state == SafetyState.OFF
     assert "e-stop" in snap.safety_reason or "forces off" in snap.safety_reason
     assert snap.robot_command == (0.0, 0.0)
     assert np.all(snap.tau_applied == 0)
@@ -74,8 +79,8 @@ def test_faults_and_controller_change_live(engine):
     engine.inject_faults(FAULT_PRESETS["haptic"])
     ticks(engine, 0.1)
     snap = engine.snapshot()
-    assert [i + 1 for i, f in enumerate(snap.faulty)] and snap.faulty == (
-        False, True, False, True, False, True)
+    preset_legs = sorted(f.leg for f in FAULT_PRESETS["haptic"].legs)
+    assert [i + 1 for i, f in enumerate(snap.faulty) if f] == preset_legs == [2, 4, 6]
     engine.set_leg_fault(1, 0.5, 0.2)
     ticks(engine, 0.01)
     assert engine.snapshot().faulty[0] and engine.snapshot().rho[0] == pytest.approx(0.5)
@@ -84,7 +89,8 @@ def test_faults_and_controller_change_live(engine):
     ticks(engine, 0.5)
     snap = engine.snapshot()
     assert not any(snap.faulty) and snap.controller == "FTC-NFTSMC1"
-    assert snap.safety_state == "running" and np.max(np.abs(snap.tracking_error[:3])) < 1e-3
+    assert snap.safety_state == SafetyState.RUNNING
+    assert np.max(np.abs(snap.tracking_error[:3])) < 1e-3
 
 
 def test_snapshot_pickles_for_the_ui_process(engine):
@@ -102,3 +108,52 @@ def test_reset_returns_to_the_start(engine):
     engine.reset()
     assert engine.state == READY and engine.t == 0.0 and engine.mission_time == 0.0
     assert engine.world.robot_pose == engine.world_spec.start_pose
+
+
+def test_states_keep_their_words_in_snapshots_and_json(engine):
+    """The StrEnums are the strings the UI, the files and earlier recordings use."""
+    engine.start()
+    ticks(engine, 0.05)
+    snap = pickle.loads(pickle.dumps(engine.snapshot()))
+    assert snap.state == "running" and snap.safety_state == "running"
+    assert json.loads(json.dumps({"s": snap.state, "d": snap.safety_state})) == {
+        "s": "running", "d": "running"}
+    assert f"{snap.state}" == "running" and snap.state is SessionState.RUNNING
+    assert [s.value for s in SessionState] == ["ready", "running", "paused", "stopped", "done"]
+    assert [s.value for s in SafetyState] == ["running", "holding", "off"]
+
+
+class CountingOperator:
+    """An `Operator` that records what the engine asks of it."""
+
+    def __init__(self) -> None:
+        self.resets, self.worlds, self.targets = 0, [], 0
+
+    def hand_wrench(self, t, handle_offset, handle_velocity):
+        return np.array([3.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+    def hand_target(self, t):
+        self.targets += 1
+        return np.array([0.004, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+    def reset(self) -> None:
+        self.resets += 1
+
+    def update(self, world) -> None:
+        self.worlds.append(world)
+
+
+def test_a_scripted_operator_is_reset_updated_at_the_world_rate_and_shown(engine):
+    op = CountingOperator()
+    engine.set_operator(op)
+    assert op.resets == 1
+    engine.start()
+    ticks(engine, 0.1)                       # 100 ticks: 10 world steps of 10 ms
+    assert len(op.worlds) == 10 and all(w is engine.world for w in op.worlds)
+    snap = engine.snapshot()
+    assert snap.hand_target is not None and snap.hand_target[0] == pytest.approx(0.004)
+    assert snap.wrench_hand[0] > 1.0         # its push reaches the sensor
+    engine.reset()
+    assert op.resets == 2
+    engine.set_operator(None)                # the live hand again: released, no target
+    assert engine.snapshot().hand_target is None

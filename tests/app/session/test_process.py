@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from app.errors import InputError
+from app.session.commands import Start
 from app.session.priority import FIFO_PRIORITY, NICE, scheduling_policy
 from app.session.process import EngineProcess, EngineSpec, SnapshotChannel
 from app.session.scenario_check import check_scenario
@@ -76,10 +77,10 @@ def test_killed_engine_is_reported_and_restarts():
         assert wait_for(lambda: not p.alive)
         assert p.note_death() == "killed by SIGKILL"
         assert p.note_death() == "killed by SIGKILL" and len(p.deaths) == 1   # counted once
-        p.send("start")                               # to a dead engine: dropped, no error
+        p.send(Start())                               # to a dead engine: dropped, no error
         p.restart()
         assert p.alive and p.death is None
-        p.send("start")
+        p.send(Start())
         assert wait_for(lambda: p.latest() is not None and p.current[0].state == "running")
     finally:
         p.shutdown()

@@ -11,6 +11,7 @@ import pytest
 import websockets
 from mcap_protobuf.decoder import DecoderFactory
 
+from app.session.commands import Start
 from app.session.process import EngineProcess
 from app.ui.app import UiApp
 
@@ -21,7 +22,7 @@ MESSAGE_DATA = 0x01      # server -> client binary opcode
 @pytest.fixture(scope="module")
 def app():
     ui = UiApp(EngineProcess(), port=0, foxglove_port=0)
-    ui.send("start")
+    ui.send(Start())
     yield ui
     ui.close()
 

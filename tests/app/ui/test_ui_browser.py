@@ -25,6 +25,7 @@ from browser import (  # noqa: E402
     project,
 )
 
+from app.session.commands import Pause, ReleaseHand, SetHandTarget, Start  # noqa: E402
 from app.session.process import EngineProcess  # noqa: E402
 from app.ui.app import UiApp  # noqa: E402
 from app.ui.hand import GIZMO_SCALE_M  # noqa: E402
@@ -197,8 +198,8 @@ def test_driver_view_follows_the_robot_with_the_scan_in_view(app, page):
 
 @pytest.mark.realtime   # a wall-clock rate: its own step (2 busy cores slow the frames)
 def test_minimap_updates_at_5_hz_or_more(app, page):
-    app.send("start")
-    app.send("set_hand_target", offset=(0.012, 0.0))   # the robot moves: the map changes
+    app.send(Start())
+    app.send(SetHandTarget((0.012, 0.0)))   # the robot moves: the map changes
     time.sleep(1.0)
     n0, t0 = app.minimap.updates, time.monotonic()
     srcs = set()
@@ -210,7 +211,7 @@ def test_minimap_updates_at_5_hz_or_more(app, page):
         time.sleep(0.25)
     rate = (app.minimap.updates - n0) / (time.monotonic() - t0)
     print(f"minimap: {rate:.1f} updates/s")
-    app.send("release_hand")
+    app.send(ReleaseHand())
     assert rate >= 5.0
     assert len(srcs - {None}) >= 3                               # the browser's image changes
 
@@ -277,7 +278,7 @@ def test_record_downloads_load(app, page, tmp_path_factory):
 def test_second_browser_sees_the_same_robot_and_cannot_drive(app, page, browser):
     from app.scene.view import WORLD_SCALE
 
-    app.send("pause")     # a robot at rest: both browsers must show the same pose
+    app.send(Pause())     # a robot at rest: both browsers must show the same pose
     wait_for(lambda: snap(app).state != "running")
     held = snap(app).state
     other = browser.new_page()

@@ -95,7 +95,7 @@ class EngineWatch:
         self.app = app
         self.sent: list = []
         real = app.engine.send
-        app.engine.send = lambda cmd, **args: (self.sent.append(cmd), real(cmd, **args))
+        app.engine.send = lambda command: (self.sent.append(command), real(command))
 
     def state(self) -> dict:
         time.sleep(0.25)    # > one command round trip and one snapshot at 30 Hz

@@ -3,13 +3,33 @@ process, the control lock, widget and gizmo callbacks, recording, CLI input erro
 
 from __future__ import annotations
 
+import pickle
 import time
+import typing
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from app.cli import main
+from app.session.commands import (
+    ClearFaults,
+    Command,
+    EStop,
+    InjectFaults,
+    LoadScenario,
+    Pause,
+    Quit,
+    ReleaseHand,
+    Reset,
+    SetController,
+    SetFeedback,
+    SetHandTarget,
+    SetLegFault,
+    SetWorld,
+    Start,
+    UseLiveHand,
+)
 from app.session.process import EngineProcess, EngineSpec, SnapshotChannel, build_engine, dispatch
 from app.ui.control_lock import ControlLock
 from app.ui.hand import HAND_GAIN, target_from_drag
@@ -23,28 +43,23 @@ def engine():
     return build_engine(EngineSpec())
 
 
-def test_dispatch_maps_commands_to_engine_methods(engine):
+def test_dispatch_applies_commands_by_type(engine):
     spec = EngineSpec()
-    engine = dispatch(engine, {"cmd": "start"}, spec)
+    engine = dispatch(engine, Start(), spec)
     assert engine.state == "running"
-    dispatch(engine, {"cmd": "set_controller", "name": "nftsmc", "preset": "simulation"}, spec)
-    dispatch(engine, {"cmd": "inject_faults", "preset": "haptic"}, spec)
-    dispatch(engine, {"cmd": "set_leg_fault", "leg": 1, "rho": 0.4, "bias": 1.0}, spec)
-    dispatch(engine, {"cmd": "set_feedback", "enabled": False, "gain": 2.0}, spec)
-    dispatch(engine, {"cmd": "set_hand_target", "offset": [0.01, 0.0]}, spec)
+    for command in (SetController("nftsmc", "simulation"), InjectFaults("haptic"),
+                    SetLegFault(1, 0.4, 1.0), SetFeedback(False, 2.0),
+                    SetHandTarget((0.01, 0.0))):
+        assert dispatch(engine, pickle.loads(pickle.dumps(command)), spec) is engine  # queued
     for _ in range(20):
         engine.step()
     s = engine.snapshot()
-    assert s.controller == "NFTSMC" and not s.feedback_enabled
-    assert s.faulty == (True, True, False, True, False, True)
+    assert s.controller == "NFTSMC" and not s.feedback_enabled and engine.feedback_gain == 2.0
+    assert s.faulty == (True, True, False, True, False, True) and s.rho[0] == 0.4
     assert s.hand_target is not None and s.hand_target[0] == pytest.approx(0.01)
-    dispatch(engine, {"cmd": "estop", "reason": "test"}, spec)
-    assert engine.state == "stopped"
-    dispatch(engine, {"cmd": "nonsense"}, spec)
-    dispatch(engine, {"cmd": "inject_faults", "preset": "nope"}, spec)
-    assert engine.events[-2].startswith("error: nonsense")
-    assert engine.events[-1].startswith("error: inject_faults")
-    other = dispatch(engine, {"cmd": "set_world", "name": "open"}, spec)
+    dispatch(engine, EStop("test"), spec)
+    assert engine.state == "stopped" and engine.events[-1] == "test"
+    other = dispatch(engine, SetWorld("open"), spec)
     assert other.world_spec.name == "open" and other.device is engine.device
 
 
@@ -66,8 +81,42 @@ def test_snapshot_channel_is_latest_wins():
 def test_engine_process_runs_paced_and_shuts_down_safely():
     proc = EngineProcess(EngineSpec())
     try:
-        proc.send("start")
-        proc.send("set_hand_target", offset=(0.012, 0.0))
+def test_bad_commands_become_error_events_never_a_crash(engine):
+    spec = EngineSpec()
+    n = len(engine.events)
+    assert dispatch(engine, {"cmd": "start"}, spec) is engine       # the old dict form
+    assert dispatch(engine, "start", spec) is engine
+    assert dispatch(engine, InjectFaults("nope"), spec) is engine
+    assert dispatch(engine, SetController("no-such-controller"), spec) is engine
+    assert dispatch(engine, LoadScenario("/no/such/scenario.toml"), spec) is engine
+    errors = engine.events[n:]
+    assert len(errors) == 5 and all(e.startswith("error: ") for e in errors)
+    assert "unknown command {'cmd': 'start'}" in errors[0] and "app.session.commands" in errors[0]
+    assert errors[1].startswith("error: str: unknown command 'start'")
+    assert errors[2].startswith("error: InjectFaults: unknown fault preset 'nope'; known: ")
+    assert errors[3].startswith("error: SetController: ")
+    assert errors[4].startswith("error: LoadScenario: ")
+
+
+def test_every_command_crosses_the_queue_and_is_applied(engine):
+    """One of each member of the `Command` union, pickled as the queue does: none is
+    refused (`Quit` stops `serve` before any dispatch)."""
+    spec = EngineSpec()
+    scenario = str(check_scenario_path("thesis-teleop").resolve())
+    samples = [Start(), Pause(), Reset(), EStop(), SetController("proposed"),
+               InjectFaults("haptic"), ClearFaults(), SetLegFault(2, 0.1, 0.0),
+               SetFeedback(True), SetHandTarget((0.0, 0.0)), ReleaseHand(), UseLiveHand(),
+               SetWorld("open"), LoadScenario(scenario)]
+    assert {type(c) for c in samples} | {Quit} == set(typing.get_args(Command))
+    for command in samples:
+        n = len(engine.events)
+        engine = dispatch(engine, pickle.loads(pickle.dumps(command)), spec)
+        assert not [e for e in engine.events[n:] if e.startswith("error")], command
+    assert engine.world_spec.name != "open"          # the scenario's world
+
+
+        proc.send(Start())
+        proc.send(SetHandTarget((0.012, 0.0)))
         time.sleep(1.5)
         proc.latest()
         snap, timing = proc.current
@@ -110,14 +159,14 @@ class FakeEngine:
         self.deaths: list = []
         self.sent: list = []
 
-    def send(self, cmd, **args):
-        self.sent.append((cmd, args))
+    def send(self, command: Command) -> None:
+        self.sent.append(command)
 
     def latest(self):
         return None
 
     def shutdown(self):
-        self.sent.append(("shutdown", {}))
+        self.sent.append("shutdown")
 
 
 @pytest.fixture(scope="module")
@@ -130,26 +179,26 @@ def ui(engine):
     app.close()
 
 
-def _wait_sent(fake, cmd, timeout=3.0):
+def _wait_sent(fake, kind, timeout=3.0):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
-        hits = [a for c, a in fake.sent if c == cmd]
+        hits = [c for c in fake.sent if isinstance(c, kind)]
         if hits:
             return hits[-1]
         time.sleep(0.02)
-    raise AssertionError(f"{cmd} not sent: {fake.sent}")
+    raise AssertionError(f"{kind.__name__} not sent: {fake.sent}")
 
 
 def test_widgets_send_engine_commands(ui):
     fake = ui.engine
     ui.panel.fb_gain.value = 2.0        # programmatic changes fire on_update (client None)
-    assert _wait_sent(fake, "set_feedback") == {"enabled": True, "gain": 2.0}
+    assert _wait_sent(fake, SetFeedback) == SetFeedback(True, 2.0)
     ui.panel.controller.value = "NFTSMC"
-    assert _wait_sent(fake, "set_controller") == {"name": "nftsmc", "preset": "simulation"}
+    assert _wait_sent(fake, SetController) == SetController("nftsmc", "simulation")
     ui.panel.rho.value = 0.3
-    assert _wait_sent(fake, "set_leg_fault") == {"leg": 1, "rho": 0.3, "bias": 0.0}
+    assert _wait_sent(fake, SetLegFault) == SetLegFault(1, 0.3, 0.0)
     ui.hand.push.value = True
-    assert _wait_sent(fake, "set_hand_target") == {"offset": (0.008, 0.0)}
+    assert _wait_sent(fake, SetHandTarget) == SetHandTarget((0.008, 0.0))
 
 
 def test_gizmo_events_from_the_controller_only(ui):
@@ -161,14 +210,15 @@ def test_gizmo_events_from_the_controller_only(ui):
     assert fake.sent == []                                  # not the controller: put back
     assert np.allclose(hand.gizmo.position, hand.rest)
     hand._incoming_pose(7, moved)
-    assert fake.sent[-1][0] == "set_hand_target"
-    assert fake.sent[-1][1]["offset"][0] == pytest.approx(0.04 * HAND_GAIN)
+    assert isinstance(fake.sent[-1], SetHandTarget)
+    assert fake.sent[-1].offset[0] == pytest.approx(0.04 * HAND_GAIN)
     hand._on_gizmo(SimpleNamespace(client_id=8, phase="end", target=moved))
-    assert fake.sent[-1][0] == "set_hand_target"            # another's drag end: nothing
+    assert isinstance(fake.sent[-1], SetHandTarget)         # another's drag end: nothing
     hand._on_gizmo(SimpleNamespace(client_id=7, phase="end", target=moved))
-    assert fake.sent[-1] == ("release_hand", {})
+    assert fake.sent == [ReleaseHand()]
     ui.lock.disconnect(7)                                   # deadman
-    assert fake.sent[-1] == ("release_hand", {})
+    assert fake.sent[-1] == ReleaseHand()
+    fake.sent.clear()
 
 
 def test_frame_cost_and_status(ui):
@@ -217,7 +267,8 @@ def test_run_scenario_refuses_a_bad_file_in_the_ui_process(ui, tmp_path):
     assert fake.sent == []
     ui.panel.scenario_path.value = "thesis-teleop"
     ui.panel._run_scenario(SimpleNamespace(client_id=None, client=None))
-    assert [c for c, _ in fake.sent] == ["load_scenario", "start"]
+    assert fake.sent == [LoadScenario(str(check_scenario_path("thesis-teleop").resolve())),
+                         Start()]
 
 
 def _get(url: str) -> int:
@@ -249,7 +300,7 @@ def test_killing_the_engine_under_the_ui_then_restarting_it():
         app.panel._restart(SimpleNamespace(client_id=None, client=None))
         assert app.engine.alive and app.engine.process.pid != pid
         assert app.engine_down is None and app.engine.deaths == ["killed by SIGKILL"]
-        app.send("start")
+        app.send(Start())
         assert wait_for(lambda: app.engine.current[0].state == "running")
         assert wait_for(lambda: "**Status:** running" in app.panel.status.content)
         assert not app.panel.restart.visible
