@@ -23,9 +23,9 @@ import viser
 from app.errors import InputError
 from app.scene.view import SceneView
 from app.session.build import description_of
-from app.session.scenario import default_scenario, load_scenario
 from app.session.commands import Command, SetWorld
 from app.session.process import EngineHandle
+from app.session.scenario import default_scenario, load_scenario
 from app.ui.control_lock import ControlLock, WidgetGate
 from app.ui.hand import HandInput
 from app.ui.minimap import Minimap

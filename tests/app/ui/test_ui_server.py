@@ -63,24 +63,6 @@ def test_dispatch_applies_commands_by_type(engine):
     assert other.world_spec.name == "open" and other.device is engine.device
 
 
-def test_snapshot_channel_is_latest_wins():
-    writer = SnapshotChannel()
-    reader = SnapshotChannel(writer.name)
-    try:
-        assert reader.read() is None
-        writer.write({"n": 1})
-        writer.write({"n": 2, "a": np.arange(1000.0)})
-        got = reader.read()
-        assert got["n"] == 2 and got["a"][-1] == 999.0
-        assert reader.read() is None      # nothing new
-    finally:
-        reader.close()
-        writer.close()
-
-
-def test_engine_process_runs_paced_and_shuts_down_safely():
-    proc = EngineProcess(EngineSpec())
-    try:
 def test_bad_commands_become_error_events_never_a_crash(engine):
     spec = EngineSpec()
     n = len(engine.events)
@@ -115,6 +97,24 @@ def test_every_command_crosses_the_queue_and_is_applied(engine):
     assert engine.world_spec.name != "open"          # the scenario's world
 
 
+def test_snapshot_channel_is_latest_wins():
+    writer = SnapshotChannel()
+    reader = SnapshotChannel(writer.name)
+    try:
+        assert reader.read() is None
+        writer.write({"n": 1})
+        writer.write({"n": 2, "a": np.arange(1000.0)})
+        got = reader.read()
+        assert got["n"] == 2 and got["a"][-1] == 999.0
+        assert reader.read() is None      # nothing new
+    finally:
+        reader.close()
+        writer.close()
+
+
+def test_engine_process_runs_paced_and_shuts_down_safely():
+    proc = EngineProcess(EngineSpec())
+    try:
         proc.send(Start())
         proc.send(SetHandTarget((0.012, 0.0)))
         time.sleep(1.5)
@@ -215,10 +215,10 @@ def test_gizmo_events_from_the_controller_only(ui):
     hand._on_gizmo(SimpleNamespace(client_id=8, phase="end", target=moved))
     assert isinstance(fake.sent[-1], SetHandTarget)         # another's drag end: nothing
     hand._on_gizmo(SimpleNamespace(client_id=7, phase="end", target=moved))
-    assert fake.sent == [ReleaseHand()]
-    ui.lock.disconnect(7)                                   # deadman
     assert fake.sent[-1] == ReleaseHand()
     fake.sent.clear()
+    ui.lock.disconnect(7)                                   # deadman
+    assert fake.sent == [ReleaseHand()]
 
 
 def test_frame_cost_and_status(ui):
