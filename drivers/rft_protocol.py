@@ -199,7 +199,7 @@ class RftFrameParser:
 
     def feed(self, data: bytes) -> list[bytes]:
         self._buf += data
-        bodies = []
+        bodies: list[bytes] = []
         while True:
             start = self._buf.find(SOP)
             self._skip(len(self._buf) if start < 0 else start)

@@ -11,10 +11,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_IDS, SENSOR_BAUD
 from drivers.calibration import LegCalibration
 from drivers.emulators.mightyzap_bus import MightyZapBusEmulator
-from drivers.emulators.plant import LockedPlant, Plant, PlantClock
+from drivers.emulators.plant import LockedPlant, Plant, PlantClock, handle_plant
 from drivers.emulators.rft80 import Rft80Emulator
 
 
@@ -58,15 +60,17 @@ class EmulatedHardware:
         clock_error = self.clock.error if self.clock else None
         return self.bus.error or self.sensor.error or clock_error
 
-    def apply_handle_wrench(self, wrench_world) -> None:
-        """A simulated hand on the handle [N, N m], base frame (plants that have one)."""
+    def apply_handle_wrench(self, wrench_world: np.ndarray) -> None:
+        """A simulated hand on the handle [N, N m], base frame (a `HandlePlant` only)."""
+        inner = handle_plant(self.plant.inner, "apply_handle_wrench")
         with self.plant.lock:
-            self.plant.inner.apply_handle_wrench(wrench_world)
+            inner.apply_handle_wrench(wrench_world)
 
-    def true_pose(self):
-        """The platform's true pose [m, rad] (plants that have one)."""
+    def true_pose(self) -> np.ndarray:
+        """The platform's true pose [m, rad] (a `HandlePlant` only)."""
+        inner = handle_plant(self.plant.inner, "true_pose")
         with self.plant.lock:
-            return self.plant.inner.pose()
+            return inner.pose()
 
     def start(self) -> EmulatedHardware:
         self.bus.start()

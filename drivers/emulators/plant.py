@@ -7,6 +7,9 @@ limit [N]) and answers reads from `lengths_m`, `velocities_mps` and
 implement it: `ServoPlant` here (first-order, rate- and force-limited, no
 mechanics: fast and exact for protocol tests) and
 `drivers.emulators.mujoco_plant.MujocoPlant` (the MuJoCo Stewart device).
+A plant with a handle and a platform, as MuJoCo's, is also a `HandlePlant`: a
+simulated hand can push the handle and its true pose can be read, the two side
+channels that have no wire on the real device; `handle_plant` says which.
 
 Both emulators and the real-time `PlantClock` run in their own threads, so
 they share one plant through `LockedPlant`. Without a clock the plant stands
@@ -17,7 +20,7 @@ from __future__ import annotations
 
 import threading
 import time
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -47,6 +50,29 @@ class Plant(Protocol):
 
     def wrench_sensor(self) -> np.ndarray:
         """Handle-on-sensor wrench (6,) [N, N m] in the sensor frame."""
+
+
+@runtime_checkable
+class HandlePlant(Plant, Protocol):
+    """A plant with a handle a simulated hand pushes and a platform whose pose is known."""
+
+    def apply_handle_wrench(self, wrench_world: np.ndarray) -> None:
+        """The simulated hand's wrench on the handle (6,) [N, N m], base frame."""
+
+    def pose(self) -> np.ndarray:
+        """The platform's true pose (6,) [m, rad] (ground truth)."""
+
+
+class NoHandleError(RuntimeError):
+    """A side channel of a `HandlePlant` was asked of a plant without a handle."""
+
+
+def handle_plant(plant: Plant, what: str) -> HandlePlant:
+    """`plant` as a `HandlePlant`, or a `NoHandleError` saying that `what` needs one."""
+    if isinstance(plant, HandlePlant):
+        return plant
+    raise NoHandleError(f"{what} needs a plant with a handle (MujocoPlant); "
+                        f"{type(plant).__name__} has none")
 
 
 class ServoPlant:

@@ -27,20 +27,26 @@ no orphans) and, as a daemon, when the parent exits.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import multiprocessing as mp
 import os
 import sys
 import threading
 import weakref
 from collections.abc import Callable, Sequence
-from typing import Any
+from multiprocessing.connection import Connection
+from multiprocessing.process import BaseProcess
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_IDS, SENSOR_BAUD
 from drivers.calibration import LegCalibration
 from drivers.emulators.hardware import EmulatedHardware
-from drivers.emulators.plant import Plant
+from drivers.emulators.plant import HandlePlant, Plant
+
+if TYPE_CHECKING:
+    from multiprocessing.sharedctypes import SynchronizedArray
 
 # The child's threads are I/O bound but for the plant step: a short switch
 # interval lets a woken emulator answer within ~0.5 ms instead of up to 5 ms.
@@ -71,11 +77,11 @@ class EmulatorProcess:
         self._hand = self._ctx.Array("d", 6)                 # [N, N m], base frame
         self._pose = self._ctx.Array("d", 6)                 # [m, rad]
         self._failed = self._ctx.RawValue("i", 0)            # 1 once a child thread failed
-        self._hand_view = np.frombuffer(self._hand.get_obj(), dtype=float)
-        self._pose_view = np.frombuffer(self._pose.get_obj(), dtype=float)
+        self._hand_view = _view(self._hand)
+        self._pose_view = _view(self._pose)
         self._rpc = threading.Lock()
-        self._conn = None
-        self._process = None
+        self._conn: Connection | None = None
+        self._process: BaseProcess | None = None
         self._finalizer: weakref.finalize | None = None
         self.actuator_port = self.sensor_port = ""
 
@@ -83,13 +89,14 @@ class EmulatorProcess:
     def start(self) -> EmulatorProcess:
         parent, child = self._ctx.Pipe()
         self._conn = parent
-        self._process = self._ctx.Process(
+        process = self._ctx.Process(
             target=serve, name="haptic-emulator", daemon=True,
             args=(child, self._spec, self._hand, self._pose, self._failed))
-        self._process.start()
+        self._process = process
+        process.start()
         child.close()  # ours is closed: the child sees EOF if this process dies
         # Stopped also when this object is dropped unclosed (an open that failed midway).
-        self._finalizer = weakref.finalize(self, _shutdown, self._process, parent)
+        self._finalizer = weakref.finalize(self, _shutdown, process, parent)
         try:
             if not parent.poll(self.start_timeout_s):
                 raise EmulatorError(f"emulator process did not start within "
@@ -98,7 +105,7 @@ class EmulatorProcess:
         except (EOFError, OSError) as exc:
             self.stop()
             raise EmulatorError(f"emulator process died while starting "
-                                f"(exit code {self._process.exitcode}): {exc}") from None
+                                f"(exit code {process.exitcode}): {exc}") from None
         except BaseException:
             self.stop()
             raise
@@ -192,7 +199,12 @@ class EmulatorProcess:
         return value
 
 
-def _shutdown(process, conn) -> None:
+def _view(shared: SynchronizedArray[Any]) -> np.ndarray:
+    """A float64 numpy view of a shared ctypes array of doubles (no copy)."""
+    return np.frombuffer(memoryview(shared.get_obj()), dtype=float)
+
+
+def _shutdown(process: BaseProcess, conn: Connection) -> None:
     with contextlib.suppress(OSError, ValueError):  # the child is already gone
         conn.send(("stop",))
     process.join(3.0)
@@ -207,36 +219,54 @@ def _shutdown(process, conn) -> None:
 
 # -- the child ---------------------------------------------------------------------------
 class _SharedIOPlant:
-    """The plant with the hand wrench applied before, and the pose published after, each step."""
+    """The plant with the hand wrench applied before, and the pose published after, each
+    step, when it is a `HandlePlant` (a servo plant has neither: the shared memory stays
+    zero). Otherwise the plant's own `Plant` methods."""
 
-    def __init__(self, plant: Plant, hand, pose) -> None:
+    def __init__(self, plant: Plant, hand: SynchronizedArray[Any],
+                 pose: SynchronizedArray[Any]) -> None:
         self.inner, self.n_legs = plant, plant.n_legs
+        self._handle = plant if isinstance(plant, HandlePlant) else None
         self._hand, self._pose = hand, pose
-        self._hand_view = np.frombuffer(hand.get_obj(), dtype=float)
-        self._pose_view = np.frombuffer(pose.get_obj(), dtype=float)
-        self._apply = getattr(plant, "apply_handle_wrench", None)
-        self._read_pose = getattr(plant, "pose", None)
+        self._hand_view = _view(hand)
+        self._pose_view = _view(pose)
         self._publish()
 
     def step(self, dt_s: float) -> None:
-        if self._apply is not None:
+        if self._handle is not None:
             with self._hand.get_lock():
                 wrench = self._hand_view.copy()
-            self._apply(wrench)
+            self._handle.apply_handle_wrench(wrench)
         self.inner.step(dt_s)
         self._publish()
 
     def _publish(self) -> None:
-        if self._read_pose is not None:
-            pose = self._read_pose()
+        if self._handle is not None:
+            pose = self._handle.pose()
             with self._pose.get_lock():
                 self._pose_view[:] = pose
 
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self.inner, name)
+    def set_goal(self, leg: int, length_m: float, speed_mps: float, force_limit_n: float) -> None:
+        self.inner.set_goal(leg, length_m, speed_mps, force_limit_n)
+
+    def set_force_enabled(self, leg: int, on: bool) -> None:
+        self.inner.set_force_enabled(leg, on)
+
+    def lengths_m(self) -> np.ndarray:
+        return self.inner.lengths_m()
+
+    def velocities_mps(self) -> np.ndarray:
+        return self.inner.velocities_mps()
+
+    def leg_forces_n(self) -> np.ndarray:
+        return self.inner.leg_forces_n()
+
+    def wrench_sensor(self) -> np.ndarray:
+        return self.inner.wrench_sensor()
 
 
-def serve(conn, spec: dict, hand, pose, failed) -> None:
+def serve(conn: Connection, spec: dict[str, Any], hand: SynchronizedArray[Any],
+          pose: SynchronizedArray[Any], failed: ctypes.c_int) -> None:
     """The child's main: start the emulators, answer queries until told to stop."""
     sys.setswitchinterval(CHILD_SWITCH_INTERVAL_S)
     with contextlib.suppress(OSError):  # not allowed: run at the default priority
@@ -267,7 +297,7 @@ def serve(conn, spec: dict, hand, pose, failed) -> None:
         hw.stop()
 
 
-def _answer(hw: EmulatedHardware, request: tuple) -> tuple[bool, Any]:
+def _answer(hw: EmulatedHardware, request: tuple[Any, ...]) -> tuple[bool, Any]:
     name, *args = request
     try:
         if name == "peek":
