@@ -40,7 +40,7 @@ stop_at_goal = false
 def mission_rtf() -> float:
     """Real-time factor of the thesis teleoperation scenario run headless to the goal."""
     scenario = with_overrides(load_scenario("thesis-teleop"), record_viser=False)
-    return run_scenario(scenario)["realtime_factor"]
+    return run_scenario(scenario).metrics["realtime_factor"]
 
 
 @functools.cache

@@ -1,19 +1,19 @@
-"""Recording a session: the time series of what a user watches, and the operator's input.
+"""The session time series: one CSV format for headless runs and the UI's recordings.
 
-`Recorder.sample(engine)` is called every haptic tick. It streams to disk as the
-run goes, so memory stays flat in the run's length:
-- timeseries.csv, a row every `every` ticks (default 10: 100 Hz at 1 kHz),
-  written in blocks of `BLOCK_ROWS` rows;
-- operator.npz (for `replay`), the hand's wrench of every tick, appended to a
-  temporary raw file and packed into the archive by `close()`.
-Columns (`COLUMNS`, units in the README): time; measured pose and admittance
+`TimeseriesRecorder.add(state)` appends one row of `COLUMNS` built from a
+`RecordedState` (a `Snapshot` is one; a headless run passes a view of its
+engine) and streams the rows to a text stream in blocks of `BLOCK_ROWS`: a
+headless run's `timeseries.csv` (a row every 10 ticks, 100 Hz at 1 kHz) or the
+UI's in-memory `session.csv` (a row per UI frame, about 30 Hz).
+
+Columns (`COLUMNS`, units in the README): time [s]; measured pose and admittance
 reference [m, rad]; tracking error; handle x, y [m]; the hand's wrench (base
 frame) [N, N m]; feedback force (handle frame) [N]; commanded and applied leg
 forces [N]; per-leg rho and bias [N]; safety state (0 running, 1 holding,
 2 off); robot pose [m, rad], commanded and actual (v [m/s], omega [rad/s]);
 clearance [m]; collisions.
 
-What the run's metrics and figures need is kept as it goes: running sums
+What a run's metrics and figures need is kept as it goes: running sums
 (`TrackingStats`) and a thinned copy of the plotted columns (`PlotTrace`, at
 most 2 * `PlotTrace.max_rows` rows, thinned by halving).
 """
@@ -21,8 +21,8 @@ most 2 * `PlotTrace.max_rows` rows, thinned by halving).
 from __future__ import annotations
 
 import math
-import zipfile
 from pathlib import Path
+from typing import Protocol, TextIO
 
 import numpy as np
 
@@ -39,8 +39,57 @@ COLUMNS = (("t",) + tuple(f"pose_{a}" for a in AXES) + tuple(f"ref_{a}" for a in
 SAFETY_CODES = {"running": 0, "holding": 1, "off": 2}
 PLOT_COLUMNS = ("t", "handle_x", "handle_y", "hand_fx", "hand_fy", "feedback_fx", "feedback_fy",
                 "robot_x", "robot_y", "robot_yaw")
-BLOCK_ROWS = 1000  # time-series rows (and 4 x as many hand wrenches) buffered per write
+BLOCK_ROWS = 1000  # time-series rows buffered per write
 _IDX = {name: COLUMNS.index(name) for name in COLUMNS}
+
+
+class RecordedState(Protocol):
+    """What one row records, named as in `Snapshot` (frames and units there)."""
+
+    @property
+    def t(self) -> float: ...                       # [s]
+    @property
+    def pose(self) -> np.ndarray: ...               # (6,) [m, rad]
+    @property
+    def reference(self) -> np.ndarray: ...          # (6,) [m, rad]
+    @property
+    def tracking_error(self) -> np.ndarray: ...     # (6,)
+    @property
+    def handle_xy(self) -> np.ndarray: ...          # (2,) [m]
+    @property
+    def wrench_hand(self) -> np.ndarray: ...        # (6,) base frame [N, N m]
+    @property
+    def feedback_force(self) -> np.ndarray: ...     # (2,) handle frame [N]
+    @property
+    def tau_command(self) -> np.ndarray: ...        # (6,) [N]
+    @property
+    def tau_applied(self) -> np.ndarray: ...        # (6,) [N]
+    @property
+    def rho(self) -> np.ndarray: ...                # (6,)
+    @property
+    def bias(self) -> np.ndarray: ...               # (6,) [N]
+    @property
+    def safety_state(self) -> str: ...              # running | holding | off
+    @property
+    def robot_pose(self) -> tuple[float, float, float]: ...
+    @property
+    def robot_command(self) -> tuple[float, float]: ...
+    @property
+    def robot_velocity(self) -> tuple[float, float]: ...
+    @property
+    def clearance(self) -> float: ...               # [m]
+    @property
+    def collisions(self) -> int: ...
+
+
+def timeseries_row(s: RecordedState) -> list[float]:
+    """One row of `COLUMNS`."""
+    f = s.feedback_force
+    return [s.t, *s.pose.tolist(), *s.reference.tolist(), *s.tracking_error.tolist(),
+            *s.handle_xy[:2].tolist(), *s.wrench_hand.tolist(), float(f[0]), float(f[1]),
+            *s.tau_command.tolist(), *s.tau_applied.tolist(), *s.rho.tolist(), *s.bias.tolist(),
+            SAFETY_CODES[s.safety_state], *s.robot_pose, *s.robot_command, *s.robot_velocity,
+            float(s.clearance), s.collisions]
 
 
 class TrackingStats:
@@ -68,7 +117,7 @@ class TrackingStats:
             self.n_after += 1
             self.sum_after += err
 
-    def metrics(self) -> dict:
+    def metrics(self) -> dict[str, float | None]:
         mae = (self.sum / self.n).tolist() if self.n else [None, None]
         after = (self.sum_after / self.n_after).tolist() if self.n_after else [None, None]
         return {"mae_handle_x_m": mae[0], "mae_handle_y_m": mae[1],
@@ -100,97 +149,33 @@ class PlotTrace:
         return np.array(self._rows, dtype=float).reshape(-1, len(PLOT_COLUMNS))
 
 
-class Recorder:
-    """Streams a session's time series and hand input into `out` (nothing when None)."""
+class TimeseriesRecorder:
+    """Rows of `COLUMNS` into `stream` (the header first; None: only the sums and the
+    trace), with the run's `TrackingStats` (faults from `fault_start` [s]) and `PlotTrace`.
+    `flush()` writes the buffered rows; the stream stays the caller's to close."""
 
-    def __init__(self, out: Path | None, every: int = 10, fault_start: float | None = None
-                 ) -> None:
-        self.every = every
-        self.period = 0.001
+    def __init__(self, stream: TextIO | None, fault_start: float | None = None) -> None:
+        self.stream = stream
         self.stats = TrackingStats(fault_start)
         self.trace = PlotTrace()
-        self.out = out
         self._rows: list[list[float]] = []
-        self._hand = np.empty((4 * BLOCK_ROWS, 6))
-        self._n_hand = 0
-        self._csv = self._hand_file = None
-        if out is not None:
-            self._csv = (out / "timeseries.csv").open("w")
-            self._csv.write(",".join(COLUMNS) + "\n")
-            self._hand_file = (out / ".operator.hand_wrench.tmp").open("wb")
+        if stream is not None:
+            stream.write(",".join(COLUMNS) + "\n")
 
-    def sample(self, engine) -> None:
-        self.period = engine.device.period
-        if self.out is not None:
-            self._hand[self._n_hand] = engine.loop.hand_wrench_applied
-            self._n_hand += 1
-            if self._n_hand == len(self._hand):
-                self._flush_hand()
-        if (engine.ticks - 1) % self.every == 0:
-            row = self._row(engine)
-            self.stats.add(row)
-            self.trace.add(row)
-            if self.out is not None:
-                self._rows.append(row)
-                if len(self._rows) >= BLOCK_ROWS:
-                    self._flush_rows()
+    def add(self, state: RecordedState) -> None:
+        row = timeseries_row(state)
+        self.stats.add(row)
+        self.trace.add(row)
+        if self.stream is not None:
+            self._rows.append(row)
+            if len(self._rows) >= BLOCK_ROWS:
+                self.flush()
 
-    @staticmethod
-    def _row(engine) -> list[float]:
-        s, w = engine.sample, engine.world
-        f = engine._feedback_force  # noqa: SLF001 - the engine's own rendered force
-        return [s.t, *s.pose.tolist(), *s.reference.pose.tolist(), *s.tracking_error.tolist(),
-                *s.handle_offset[:2].tolist(), *s.wrench_hand.tolist(), float(f[0]), float(f[1]),
-                *s.tau_command.tolist(), *s.tau_applied.tolist(), *s.faults.rho.tolist(),
-                *s.faults.bias.tolist(), SAFETY_CODES[s.safety_state], *w.robot_pose,
-                *w.command, *w.robot_velocity, float(w.clearance), w.collisions]
-
-    def _flush_rows(self) -> None:
-        if self._rows:
-            np.savetxt(self._csv, np.array(self._rows, dtype=float), delimiter=",", fmt="%.9g")
+    def flush(self) -> None:
+        if self.stream is not None and self._rows:
+            np.savetxt(self.stream, np.array(self._rows, dtype=float), delimiter=",",
+                       fmt="%.9g")
             self._rows.clear()
-
-    def _flush_hand(self) -> None:
-        self._hand_file.write(self._hand[:self._n_hand].astype("<f8").tobytes())
-        self._n_hand = 0
-
-    def close(self) -> list[Path]:
-        """Finish timeseries.csv and pack operator.npz; the files written."""
-        if self.out is None or self._csv is None:
-            return []
-        self._flush_rows()
-        self._csv.close()
-        self._flush_hand()
-        self._hand_file.close()
-        self._csv = None
-        raw = self.out / ".operator.hand_wrench.tmp"
-        npz = self.out / "operator.npz"
-        _pack_operator(npz, raw, self.period)
-        raw.unlink()
-        return [self.out / "timeseries.csv", npz]
-
-    def discard(self) -> None:
-        """Close the files after a failure (the time series is kept as far as it got)."""
-        if self._csv is not None:
-            self._flush_rows()
-            self._csv.close()
-            self._hand_file.close()
-            self._csv = None
-            (self.out / ".operator.hand_wrench.tmp").unlink(missing_ok=True)
-
-
-def _pack_operator(npz: Path, raw: Path, period: float) -> None:
-    """operator.npz (hand_wrench (n, 6) [N, N m], period [s]) from the raw rows, in chunks
-    (np.load reads it like `np.savez_compressed`'s)."""
-    n = raw.stat().st_size // 48
-    with zipfile.ZipFile(npz, "w", compression=zipfile.ZIP_DEFLATED) as zf:
-        with zf.open("hand_wrench.npy", "w", force_zip64=True) as f, raw.open("rb") as src:
-            np.lib.format.write_array_header_1_0(
-                f, {"descr": "<f8", "fortran_order": False, "shape": (n, 6)})
-            while chunk := src.read(1 << 20):
-                f.write(chunk)
-        with zf.open("period.npy", "w") as f:
-            np.lib.format.write_array(f, np.array(period))
 
 
 def column(data: np.ndarray, name: str, columns: tuple[str, ...] = COLUMNS) -> np.ndarray:
@@ -198,4 +183,5 @@ def column(data: np.ndarray, name: str, columns: tuple[str, ...] = COLUMNS) -> n
 
 
 def read_timeseries(path: Path) -> np.ndarray:
+    """A time series file's rows (n, len(COLUMNS)), the header skipped."""
     return np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)

@@ -5,14 +5,19 @@ from __future__ import annotations
 from app.devices.description import DeviceDescription
 from app.devices.factory import DEFAULT_BAUD, open_device
 from app.devices.haptic_device import HapticDevice
-from app.haptics.build import HapticConfig
-from app.session.engine import SessionEngine, faults_from
+from app.session.engine import SessionEngine
 from app.session.operators import ReplayOperator
-from app.session.scenario import Scenario
-from app.teleop.feedback import FeedbackConfig
+from app.session.scenario import (
+    DeviceChoice,
+    PilotChoice,
+    ProfileChoice,
+    ReplayChoice,
+    Scenario,
+)
 from app.teleop.mapping import HandleMapping
-from app.teleop.pilot import Pilot, PilotConfig
+from app.teleop.pilot import Pilot
 from app.teleop.pilot_operator import PilotOperator
+from sim.world import WorldSpec
 from sim.world_file import load_world
 
 
@@ -34,7 +39,7 @@ def open_scenario_device(scenario: Scenario, desc: DeviceDescription) -> HapticD
                        **_bus_settings(d))
 
 
-def _bus_settings(d) -> dict:
+def _bus_settings(d: DeviceChoice) -> dict:
     """open_device's bus keywords of a hardware device choice (none for the simulation)."""
     if d.backend == "sim":
         return {}
@@ -45,17 +50,18 @@ def _seed(scenario: Scenario) -> int:
     return scenario.seed if scenario.device.seed is None else scenario.device.seed
 
 
-def make_operator(scenario: Scenario, world, mapping: HandleMapping, period: float,
+def make_operator(scenario: Scenario, world: WorldSpec, mapping: HandleMapping,
                   admittance_k: float):
+    """The scenario's scripted operator; None for a live hand (`NoOperator`).
+    admittance_k: the admittance stiffness [N/m] the pilot pushes against."""
     op = scenario.operator
-    if op.type == "pilot":
-        return PilotOperator(Pilot(world, PilotConfig(careful=op.careful), mapping),
-                             admittance_stiffness=admittance_k)
-    if op.type == "profile":
+    if isinstance(op, PilotChoice):
+        return PilotOperator(Pilot(world, op.config, mapping), admittance_stiffness=admittance_k)
+    if isinstance(op, ProfileChoice):
         from app.haptics.operators import ForceProfile
 
         return ForceProfile(op.wrench)
-    if op.type == "replay":
+    if isinstance(op, ReplayChoice):
         return ReplayOperator.load(op.session)
     return None
 
@@ -64,28 +70,17 @@ def build_engine(scenario: Scenario, device: HapticDevice | None = None) -> Sess
     """The session a scenario describes (opening its device unless one is given)."""
     desc = description_of(scenario)
     world = load_world(scenario.world)
-    mapping = HandleMapping(travel_x_m=scenario.travel, travel_y_m=scenario.travel,
-                            dead_zone=scenario.dead_zone, expo=scenario.expo)
-    faults = scenario.faults
-    if scenario.fault_start is not None:
-        faults = faults_from(faults, scenario.fault_start)
-    haptic = HapticConfig(controller=scenario.controller, gains=scenario.gains, faults=faults,
-                          disturbance=scenario.disturbance, nominal=scenario.nominal,
-                          nominal_file=scenario.nominal_file)
-    feedback = FeedbackConfig(enabled=scenario.feedback_enabled,
-                              max_force_n=scenario.feedback_max_force,
-                              influence_distance_m=scenario.influence_distance)
     owned = device is None
     device = device or open_scenario_device(scenario, desc)
     try:
-        operator = make_operator(scenario, world, mapping, device.period,
-                                 haptic.admittance.stiffness[0])
-        engine = SessionEngine(device, desc, world, haptic, mapping, feedback, operator,
-                               seed=scenario.seed, feedback_gain=scenario.feedback_gain)
+        operator = make_operator(scenario, world, scenario.mapping,
+                                 scenario.haptic.admittance.stiffness[0])
+        engine = SessionEngine(device, desc, world, scenario.haptic, scenario.mapping,
+                               scenario.feedback, operator, seed=scenario.seed,
+                               feedback_gain=scenario.feedback_gain)
     except BaseException:
         if owned:  # ours to release: ports, emulator processes
             device.close()
         raise
     engine.gains_preset = scenario.gains_preset
-    engine.scenario = scenario
     return engine

@@ -66,12 +66,13 @@ def _run(args) -> int:
     if args.mcap:
         changes["record_mcap"] = True
     scenario = with_overrides(scenario, **changes)
-    print(f"{scenario.name}: {scenario.controller}, faults {scenario.faults.name}, world "
-          f"{scenario.world}, operator {scenario.operator.type}, up to {scenario.duration:g} s",
+    print(f"{scenario.name}: {scenario.haptic.controller}, faults "
+          f"{scenario.haptic.faults.name}, world {scenario.world}, operator "
+          f"{scenario.operator.type}, up to {scenario.duration:g} s",
           flush=True)
     bar = ProgressBar()
     try:
-        metrics = run_scenario(scenario, out, progress=bar.update)
+        metrics = run_scenario(scenario, out, progress=bar.update).metrics
     finally:
         bar.close()
     done = "reached the goal" if metrics["completed"] else "did not reach the goal"
@@ -89,8 +90,8 @@ def _list(args) -> int:
 
     for name in shipped_scenarios():
         s = load_scenario(name)
-        print(f"{name:28s} {s.controller:18s} faults {s.faults.name:10s} world {s.world:16s} "
-              f"operator {s.operator.type}")
+        print(f"{name:28s} {s.haptic.controller:18s} faults {s.haptic.faults.name:10s} "
+              f"world {s.world:16s} operator {s.operator.type}")
     return 0
 
 

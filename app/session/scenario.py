@@ -21,6 +21,10 @@
 Every table is optional except what a choice needs; unknown keys and bad values
 are `InputError`s that name the file and the key. Relative paths are relative to
 the scenario file. Shipped scenarios: `app/data/scenarios/*.toml`, by name.
+
+A key left out takes the default of the config it sets (`HapticConfig`,
+`FeedbackConfig`, `HandleMapping`, `PilotConfig`, `DeviceChoice`); `Scenario`
+nests those configs as the engine is built from them.
 """
 
 from __future__ import annotations
@@ -31,13 +35,15 @@ import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import ClassVar
 
 from app.control.controllers import DISPLAY_NAMES
-from app.control.faults import FAULT_PRESETS, NO_FAULTS, FaultSet, load_faults
-from app.control.gains import GAIN_PRESETS, Gains, parse_controller_table
+from app.control.faults import FAULT_PRESETS, load_faults
+from app.control.gains import parse_controller_table
 from app.devices.description import PAYLOADS
 from app.devices.haptic_device import PERIOD_RANGE_S, PERIOD_SIM_ONLY
 from app.errors import InputError
+from app.haptics.build import HapticConfig
 from app.haptics.signals import (
     WRENCH_COLUMNS,
     BandLimitedRandom,
@@ -49,6 +55,10 @@ from app.haptics.signals import (
     read_csv_channels,
 )
 from app.model.dynamics import NOMINAL_MODELS
+from app.session.engine import faults_from
+from app.teleop.feedback import FeedbackConfig
+from app.teleop.mapping import HandleMapping
+from app.teleop.pilot import PilotConfig
 from drivers.mightyzap import ECHO_MODES
 from sim.table import MAX_DURATION_S, MAX_SEED, Table, load_toml
 from sim.world_file import shipped_worlds
@@ -79,40 +89,62 @@ class DeviceChoice:
 
 
 @dataclass(frozen=True)
-class OperatorChoice:
-    type: str = "none"
-    careful: bool = True
-    wrench: Channels | None = None   # profile
-    session: str | None = None       # replay: a session directory or operator.npz
+class NoOperator:
+    """`type = "none"`: a live hand (the UI's), or nobody at the handle (headless)."""
+
+    type: ClassVar[str] = "none"
+
+
+@dataclass(frozen=True)
+class PilotChoice:
+    """`type = "pilot"`: the scripted pilot (`app.teleop.pilot`) drives the course."""
+
+    type: ClassVar[str] = "pilot"
+    config: PilotConfig = field(default_factory=PilotConfig)
+
+
+@dataclass(frozen=True)
+class ProfileChoice:
+    """`type = "profile"`: a scripted hand wrench over time (base frame) [N, N m]."""
+
+    type: ClassVar[str] = "profile"
+    wrench: Channels
+
+
+@dataclass(frozen=True)
+class ReplayChoice:
+    """`type = "replay"`: a recorded session's hand input (its directory or operator.npz)."""
+
+    type: ClassVar[str] = "replay"
+    session: str
+
+
+OperatorChoice = NoOperator | PilotChoice | ProfileChoice | ReplayChoice
+ScriptedSignal = Constant | Step | Ramp | Sine | BandLimitedRandom   # one [[operator.signal]]
 
 
 @dataclass(frozen=True)
 class Scenario:
+    """A whole session. The runtime configs are nested as they are built (`haptic`,
+    `mapping`, `feedback`, the operator's `PilotConfig`): each default lives in its
+    config class; the scenario adds only what no config holds (the run's length,
+    seed and recordings, the world's name, the feedback gain)."""
+
     name: str = "interactive"
     source: str = "<default>"
-    device: DeviceChoice = DeviceChoice()
-    controller: str = "proposed"
-    gains_preset: str = "simulation"
-    gains: Gains = field(default_factory=lambda: GAIN_PRESETS["simulation"])
-    nominal: str = "identified"
-    nominal_file: str | None = None   # model file of nominal = "estimated" (`identify`)
-    faults: FaultSet = NO_FAULTS
-    fault_start: float | None = None
-    disturbance: bool = False
-    world: str = "thesis-course"
-    operator: OperatorChoice = OperatorChoice()
-    feedback_enabled: bool = True
-    feedback_gain: float = 1.0
-    feedback_max_force: float = 10.0
-    influence_distance: float = 0.5
-    travel: float = 0.010
-    dead_zone: float = 0.10
-    expo: float = 1.0
-    duration: float = 200.0
+    device: DeviceChoice = field(default_factory=DeviceChoice)
+    haptic: HapticConfig = field(default_factory=HapticConfig)  # faults start as given
+    gains_preset: str = "simulation"   # the label of haptic.gains (the UI shows it)
+    world: str = "thesis-course"       # a shipped world's name or a world file
+    operator: OperatorChoice = field(default_factory=NoOperator)
+    mapping: HandleMapping = field(default_factory=HandleMapping)
+    feedback: FeedbackConfig = field(default_factory=FeedbackConfig)
+    feedback_gain: float = 1.0         # scales the rendered force (`SessionEngine`)
+    duration: float = 200.0            # [s]
     seed: int = 0
     stop_at_goal: bool = True
     record_viser: bool = True
-    record_mcap: bool = False        # session.mcap (Foxglove schemas)
+    record_mcap: bool = False          # session.mcap (Foxglove schemas)
 
 
 def default_scenario() -> Scenario:
@@ -160,92 +192,127 @@ def _bus_gaps(doc: Table) -> tuple[tuple[str, float], ...]:
 
 
 def parse_scenario(doc: Table, base: Path = Path(".")) -> Scenario:
-    out: dict = {"name": doc.string("name", "scenario"), "source": doc.source}
+    """The `Scenario` of a parsed file; `InputError` (file, key, reason) on any bad key."""
+    name = doc.string("name", "scenario")
     doc.string("description", "")
+    device = _device(doc, base)
+    haptic, gains_preset = _haptic(doc, base)
+    world = _world(doc.table("world", {}), base)
+    operator = _operator(doc.table("operator", {}), base)
+    feedback, feedback_gain = _feedback(doc.table("feedback", {}))
+    mapping = _mapping(doc.table("mapping", {}))
+    d, t = Scenario(), doc.table("run", {})
+    scenario = Scenario(
+        name=name, source=doc.source, device=device, haptic=haptic, gains_preset=gains_preset,
+        world=world, operator=operator, mapping=mapping, feedback=feedback,
+        feedback_gain=feedback_gain,
+        duration=t.number("duration", d.duration, min=MIN_DURATION_S, max=MAX_DURATION_S,
+                          unit="s"),
+        seed=t.integer("seed", d.seed, min=0, max=MAX_SEED),
+        stop_at_goal=t.boolean("stop_at_goal", d.stop_at_goal),
+        record_viser=t.boolean("record_viser", d.record_viser),
+        record_mcap=t.boolean("record_mcap", d.record_mcap))
+    t.finish()
+    doc.finish()
+    return scenario
 
-    t = doc.table("device", {})
-    out["device"] = DeviceChoice(
-        backend=t.string("backend", "sim", choices=BACKENDS), file=_path(t, "file", base),
-        seed=t.integer("seed", None, min=0, max=MAX_SEED),
-        leg_noise_counts=t.number("leg_noise_counts", 0.0, min=0.0, max=1000.0, unit="counts"),
-        actuators=t.string("actuators", None), ft=t.string("ft", None),
-        baud=t.integer("baud", None, min=1200, max=4_000_000),
+
+def _device(doc: Table, base: Path) -> DeviceChoice:
+    t, d = doc.table("device", {}), DeviceChoice()
+    choice = DeviceChoice(
+        backend=t.string("backend", d.backend, choices=BACKENDS), file=_path(t, "file", base),
+        seed=t.integer("seed", d.seed, min=0, max=MAX_SEED),
+        leg_noise_counts=t.number("leg_noise_counts", d.leg_noise_counts, min=0.0, max=1000.0,
+                                  unit="counts"),
+        actuators=t.string("actuators", d.actuators), ft=t.string("ft", d.ft),
+        baud=t.integer("baud", d.baud, min=1200, max=4_000_000),
         calibration=_path(t, "calibration", base),
-        payload=t.string("payload", None, choices=PAYLOADS),
-        period=t.number("period", None, min=PERIOD_RANGE_S[0], max=PERIOD_RANGE_S[1],
+        payload=t.string("payload", d.payload, choices=PAYLOADS),
+        period=t.number("period", d.period, min=PERIOD_RANGE_S[0], max=PERIOD_RANGE_S[1],
                         unit="s"),
-        echo=t.string("echo", "auto", choices=ECHO_MODES),
+        echo=t.string("echo", d.echo, choices=ECHO_MODES),
         bus_gaps_ms=_bus_gaps(doc))
-    if out["device"].period is not None and out["device"].backend != "sim":
+    if choice.period is not None and choice.backend != "sim":
         raise t.error("period", PERIOD_SIM_ONLY)
     t.finish()
+    return choice
 
+
+def _haptic(doc: Table, base: Path) -> tuple[HapticConfig, str]:
+    """`[controller]` and `[faults]`: the haptic loop's config (faults from their start)
+    and the gains preset's name."""
+    d = HapticConfig()
+    changes: dict = {}
+    gains_preset = Scenario.gains_preset
     if "controller" in doc:
         t = doc.table("controller")
-        out["gains_preset"] = t.data.get("preset", "simulation")
+        gains_preset = t.data.get("preset", gains_preset)  # parse_controller_table checks it
         if "nominal" in t or "nominal_file" in t:
-            out["nominal"] = t.string("nominal", "identified", choices=NOMINAL_MODELS)
-            out["nominal_file"] = _path(t, "nominal_file", base)
-            if (out["nominal"] == "estimated") != (out["nominal_file"] is not None):
+            changes["nominal"] = t.string("nominal", d.nominal, choices=NOMINAL_MODELS)
+            changes["nominal_file"] = _path(t, "nominal_file", base)
+            if (changes["nominal"] == "estimated") != (changes["nominal_file"] is not None):
                 raise t.error("nominal_file", 'goes with nominal = "estimated" (the model file '
                                               "of `haptic-teleop identify`), and only with it")
             t = Table({k: v for k, v in t.data.items() if k not in ("nominal", "nominal_file")},
                       t.source, t.prefix)
         choice = parse_controller_table(t, tuple(DISPLAY_NAMES))
-        out["controller"], out["gains"] = choice.name, choice.gains
+        changes["controller"], changes["gains"] = choice.name, choice.gains
 
     t = doc.table("faults", {})
     preset = t.string("preset", None, choices=tuple(FAULT_PRESETS))
     file = _path(t, "file", base)
     if preset and file:
         raise t.error("file", "give either preset or file, not both")
-    out["faults"] = load_faults(file) if file else FAULT_PRESETS[preset or "none"]
-    out["fault_start"] = t.number("start", None, min=0.0, max=MAX_DURATION_S, unit="s")
-    out["disturbance"] = t.boolean("disturbance", False)
+    faults = load_faults(file) if file else FAULT_PRESETS[preset] if preset else d.faults
+    start = t.number("start", None, min=0.0, max=MAX_DURATION_S, unit="s")
+    changes["faults"] = faults if start is None else faults_from(faults, start)
+    changes["disturbance"] = t.boolean("disturbance", d.disturbance)
     t.finish()
+    return dataclasses.replace(d, **changes), gains_preset
 
-    t = doc.table("world", {})
+
+def _world(t: Table, base: Path) -> str:
     name, path = t.string("name", None), _path(t, "path", base)
     if name and path:
         raise t.error("path", "give either name or path, not both")
     if name and name not in shipped_worlds():
         raise t.error("name", f"no shipped world {name!r} (shipped: "
                       f"{', '.join(shipped_worlds())}; or give path = \"world.toml\")")
-    out["world"] = path or name or "thesis-course"
     t.finish()
+    return path or name or Scenario.world
 
-    out["operator"] = _operator(doc.table("operator", {}), base)
 
-    t = doc.table("feedback", {})
-    out["feedback_enabled"] = t.boolean("enabled", True)
-    out["feedback_gain"] = t.number("gain", 1.0, min=0.0, max=10.0)
-    out["feedback_max_force"] = t.number("max_force", 10.0, positive=True, max=100.0, unit="N")
-    out["influence_distance"] = t.number("influence_distance", 0.5, positive=True, max=10.0,
-                                         unit="m")
+def _feedback(t: Table) -> tuple[FeedbackConfig, float]:
+    """`[feedback]`: the renderer's config and the gain on its force."""
+    d = FeedbackConfig()
+    config = dataclasses.replace(
+        d, enabled=t.boolean("enabled", d.enabled),
+        max_force_n=t.number("max_force", d.max_force_n, positive=True, max=100.0, unit="N"),
+        influence_distance_m=t.number("influence_distance", d.influence_distance_m,
+                                      positive=True, max=10.0, unit="m"))
+    gain = t.number("gain", Scenario.feedback_gain, min=0.0, max=10.0)
     t.finish()
+    return config, gain
 
-    t = doc.table("mapping", {})
-    out["travel"] = t.number("travel", 0.010, positive=True, max=0.03, unit="m")
-    out["dead_zone"] = t.number("dead_zone", 0.10, min=0.0, max=0.9)
-    out["expo"] = t.number("expo", 1.0, min=1.0, max=5.0)
-    t.finish()
 
-    t = doc.table("run", {})
-    out["duration"] = t.number("duration", 200.0, min=MIN_DURATION_S, max=MAX_DURATION_S,
-                               unit="s")
-    out["seed"] = t.integer("seed", 0, min=0, max=MAX_SEED)
-    out["stop_at_goal"] = t.boolean("stop_at_goal", True)
-    out["record_viser"] = t.boolean("record_viser", True)
-    out["record_mcap"] = t.boolean("record_mcap", False)
+def _mapping(t: Table) -> HandleMapping:
+    """`[mapping]`: one travel for both handle axes [m], the dead zone and the expo."""
+    d = HandleMapping()
+    travel = t.number("travel", d.travel_x_m, positive=True, max=0.03, unit="m")
+    mapping = dataclasses.replace(
+        d, travel_x_m=travel, travel_y_m=travel,
+        dead_zone=t.number("dead_zone", d.dead_zone, min=0.0, max=0.9),
+        expo=t.number("expo", d.expo, min=1.0, max=5.0))
     t.finish()
-    doc.finish()
-    return Scenario(**out)
+    return mapping
 
 
 def _operator(t: Table, base: Path) -> OperatorChoice:
-    kind = t.string("type", "none", choices=OPERATOR_TYPES)
+    kind = t.string("type", NoOperator.type, choices=OPERATOR_TYPES)
+    choice: OperatorChoice
     if kind == "pilot":
-        choice = OperatorChoice("pilot", careful=t.boolean("careful", True))
+        d = PilotConfig()
+        choice = PilotChoice(dataclasses.replace(d, careful=t.boolean("careful", d.careful)))
     elif kind == "profile":
         csv = _path(t, "csv", base)
         signals = t.tables("signal")
@@ -253,27 +320,27 @@ def _operator(t: Table, base: Path) -> OperatorChoice:
             raise t.error("signal", "give either csv or [[operator.signal]] tables, not both")
         if not csv and not signals:
             raise t.error("csv", "a profile needs csv = \"file.csv\" or [[operator.signal]] tables")
-        wrench = read_csv_channels(csv) if csv else _signals(signals)
-        choice = OperatorChoice("profile", wrench=wrench)
+        choice = ProfileChoice(read_csv_channels(csv) if csv else _signals(signals))
     elif kind == "replay":
         session = _path(t, "session", base)
         if session is None:
             raise t.error("session", "missing (required): the recorded session's directory")
-        choice = OperatorChoice("replay", session=session)
+        choice = ReplayChoice(session)
     else:
-        choice = OperatorChoice("none")
+        choice = NoOperator()
     t.finish()
     return choice
 
 
 def _signals(tables: list[Table]) -> Channels:
-    channels: list = [Constant()] * 6
+    channels: list[ScriptedSignal] = [Constant()] * 6
     for s in tables:
         axis = s.string("axis", choices=WRENCH_COLUMNS)
         kind = s.string("kind", choices=SIGNAL_KINDS)
         amplitude = functools.partial(s.number, min=-MAX_WRENCH, max=MAX_WRENCH, unit="N or N m")
         time = functools.partial(s.number, min=0.0, max=MAX_DURATION_S, unit="s")
         hertz = functools.partial(s.number, positive=True, max=MAX_SIGNAL_HZ, unit="Hz")
+        sig: ScriptedSignal
         if kind == "constant":
             sig = Constant(amplitude("amplitude"))
         elif kind == "step":
@@ -294,7 +361,8 @@ def _signals(tables: list[Table]) -> Channels:
                                     t0=time("t0", 0.0))
         s.finish()
         i = WRENCH_COLUMNS.index(axis)
-        if not isinstance(channels[i], Constant) or channels[i].level:
+        held = channels[i]
+        if not isinstance(held, Constant) or held.level:
             raise s.error("axis", f"axis {axis} already has a signal")
         channels[i] = sig
     return Channels(tuple(channels))

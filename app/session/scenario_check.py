@@ -30,16 +30,13 @@ def check_scenario(path: str | Path) -> Scenario:
     `load_scenario`, so that a bad file is refused where the user typed it.
     """
     from app.session.build import description_of, make_operator
-    from app.teleop.mapping import HandleMapping
     from sim.world_file import load_world
 
     scenario = load_scenario(path)
     description_of(scenario)
     world = load_world(scenario.world)
-    mapping = HandleMapping(travel_x_m=scenario.travel, travel_y_m=scenario.travel,
-                            dead_zone=scenario.dead_zone, expo=scenario.expo)
     try:
-        operator = make_operator(scenario, world, mapping, PROBE_TICK_S, 1.0)
+        operator = make_operator(scenario, world, scenario.mapping, 1.0)
         if operator is not None:
             zero = np.zeros(6)
             for t in (0.0, PROBE_TICK_S):

@@ -21,6 +21,7 @@ import time
 import viser
 
 from app.errors import InputError
+from app.recording.live import LiveRecorder
 from app.scene.view import SceneView
 from app.session.build import description_of
 from app.session.commands import Command, SetWorld
@@ -31,7 +32,6 @@ from app.ui.hand import HandInput
 from app.ui.minimap import Minimap
 from app.ui.panel import Panel
 from app.ui.plots import Plots
-from app.ui.record import Recorder
 from app.ui.views import CameraViews
 from sim.world_file import load_world
 
@@ -64,7 +64,7 @@ class UiApp:
         self.scene = SceneView(server, self.desc, world)
         self.views = CameraViews(server, self.scene)
         self._world_shown = snap.world_name
-        self.recorder = Recorder(server, self.desc.sensor.height)
+        self.recorder = LiveRecorder(server, self.desc.sensor.height)
         tabs = server.gui.add_tab_group()
         with tabs.add_tab("Control", viser.Icon.SETTINGS):
             self.panel = Panel(server, self)

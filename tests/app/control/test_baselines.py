@@ -107,7 +107,7 @@ def test_a_scenario_selects_a_baseline_and_the_bare_payload():
 
     data = {"device": {"payload": "bare"}, "controller": {"name": "super-twisting"}}
     scenario = parse_scenario(Table(data, "s.toml"))
-    assert scenario.controller == "super-twisting"
+    assert scenario.haptic.controller == "super-twisting"
     assert description_of(scenario).payload == "bare"
     data["device"]["payload"] = "feather"
     with pytest.raises(InputError, match="s.toml: device.payload: unknown value 'feather'"):

@@ -144,7 +144,7 @@ def test_a_session_reports_the_metrics_in_metrics_json_and_the_ui_status(tmp_pat
     from app.ui.panel import status_text
 
     scenario = with_overrides(load_scenario("thesis-teleop"), duration=1.5, record_viser=False)
-    m = run_scenario(scenario, tmp_path)
+    m = run_scenario(scenario, tmp_path).metrics
     saved = json.loads((tmp_path / "metrics.json").read_text())
     for key in METRIC_KEYS:
         assert key in m and key in saved

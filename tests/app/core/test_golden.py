@@ -101,7 +101,7 @@ def test_thesis_teleoperation_mission_is_unchanged(tmp_path):
     from app.session.scenario import load_scenario
 
     golden = json.loads((DATA / "golden_thesis_teleop_metrics.json").read_text())
-    m = run_scenario(load_scenario("thesis-teleop"))
+    m = run_scenario(load_scenario("thesis-teleop")).metrics
     assert m["completed"] and m["collisions"] == 0 and m["outcome"] == "ok"
     for axis in ("x", "y"):
         mae = m[f"mae_handle_{axis}_after_fault_m"]

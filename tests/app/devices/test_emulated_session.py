@@ -7,24 +7,16 @@ emulated device keeps the wall clock (1 ms per tick), so the ~79 s mission takes
 import pytest
 
 from app.devices.emulated import EmulatedHardwareDevice
-from app.session import headless
+from app.session.headless import run_scenario
 from app.session.scenario import DeviceChoice, load_scenario, with_overrides
 
 
 @pytest.mark.slow
-def test_the_thesis_scenario_completes_on_the_emulated_hardware(monkeypatch):
+def test_the_thesis_scenario_completes_on_the_emulated_hardware():
     scenario = with_overrides(load_scenario("thesis-teleop"),
                               device=DeviceChoice(backend="emulated"))
-    engines = []
-
-    def build(*args, **kwargs):
-        engines.append(headless.build_engine.__wrapped__(*args, **kwargs))
-        return engines[-1]
-
-    build.__wrapped__ = headless.build_engine
-    monkeypatch.setattr(headless, "build_engine", build)
-    metrics = headless.run_scenario(scenario)
-    device = engines[0].device
+    result = run_scenario(scenario)
+    metrics, device = result.metrics, result.device
     assert isinstance(device, EmulatedHardwareDevice)
     stats = device.stats()
     print(f"emulated thesis run: {metrics['duration_s']:.1f} s in {metrics['wall_time_s']:.1f} s "
@@ -42,7 +34,7 @@ def _busy_loop() -> None:
 
 
 @pytest.mark.realtime
-def test_five_emulated_starts_under_a_parallel_cpu_load_never_trip(monkeypatch):
+def test_five_emulated_starts_under_a_parallel_cpu_load_never_trip():
     """The t = 0 trip: the device's reset returns only with fresh data from every actuator
     and the sensor, so the loop's checks never start on stale readings. Five short runs
     of the thesis scenario in a row, with a busy loop in another process."""
@@ -50,22 +42,15 @@ def test_five_emulated_starts_under_a_parallel_cpu_load_never_trip(monkeypatch):
 
     scenario = with_overrides(load_scenario("thesis-teleop"),
                               device=DeviceChoice(backend="emulated"), duration=1.0)
-    engines = []
-
-    def build(*args, **kwargs):
-        engines.append(headless.build_engine.__wrapped__(*args, **kwargs))
-        return engines[-1]
-
-    build.__wrapped__ = headless.build_engine
-    monkeypatch.setattr(headless, "build_engine", build)
     busy = mp.get_context("spawn").Process(target=_busy_loop, daemon=True)
     busy.start()
     try:
-        outcomes = [headless.run_scenario(scenario)["outcome"] for _ in range(5)]
+        results = [run_scenario(scenario) for _ in range(5)]
     finally:
         busy.terminate()
         busy.join(5)
-    events = [(e.time, e.reason) for engine in engines for e in engine.loop.safety.events]
+    outcomes = [r.metrics["outcome"] for r in results]
+    events = [(e.time, e.reason) for r in results for e in r.safety_events]
     print(f"outcomes {outcomes}, safety events {events}")
     assert not [e for e in events if e[0] < START_S], events
     assert outcomes == ["ok"] * 5, outcomes

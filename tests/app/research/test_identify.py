@@ -96,8 +96,8 @@ def test_scenario_and_reproduce_take_the_estimated_model(models, tmp_path, capsy
     f.write_text(f'[controller]\nname = "proposed"\nnominal = "estimated"\n'
                  f'nominal_file = "{models["base"]}"\n')
     sc = parse_scenario(load_toml(f), base=tmp_path)
-    assert sc.nominal == "estimated" and sc.nominal_file == str(models["base"])
-    config = HapticConfig(nominal=sc.nominal, nominal_file=sc.nominal_file)
+    assert sc.haptic.nominal == "estimated" and sc.haptic.nominal_file == str(models["base"])
+    config = HapticConfig(nominal=sc.haptic.nominal, nominal_file=sc.haptic.nominal_file)
     controller = build_controller(DeviceDescription.default(), config, 1e-3)
     M = controller.dynamics.terms([0, 0, 0.26, 0, 0, 0], [0] * 6)[0]
     assert abs(M[0, 0] - load_model(models["base"]).mass) < 0.1

@@ -14,19 +14,19 @@ from app.session.scenario import load_scenario, with_overrides
 def thesis(tmp_path_factory):
     out = tmp_path_factory.mktemp("thesis")
     scenario = with_overrides(load_scenario("thesis-teleop"), record_viser=False)
-    return run_scenario(scenario, out), out
+    return run_scenario(scenario, out).metrics, out
 
 
 @pytest.fixture(scope="module")
 def careless_off():
-    return run_scenario(load_scenario("careless-no-feedback"))
+    return run_scenario(load_scenario("careless-no-feedback")).metrics
 
 
 @pytest.fixture(scope="module")
 def careless_on(tmp_path_factory):
     out = tmp_path_factory.mktemp("careless-on")
     scenario = with_overrides(load_scenario("careless-feedback"), record_viser=False)
-    return run_scenario(scenario, out), out
+    return run_scenario(scenario, out).metrics, out
 
 
 def test_thesis_scenario_completes_without_collisions_and_tracks_the_handle(thesis):
@@ -63,19 +63,22 @@ def test_contact_force_rises_near_obstacles(careless_on):
 
 def test_same_seed_gives_identical_metrics(thesis):
     short = with_overrides(load_scenario("thesis-teleop"), duration=12.0, record_viser=False)
-    a, b = run_scenario(short), run_scenario(short)
+    a, b = run_scenario(short).metrics, run_scenario(short).metrics
     for key in WALL_CLOCK_METRICS:
         a.pop(key), b.pop(key)
     assert a == b
 
 
 def test_replay_reproduces_the_recorded_robot_path(tmp_path):
-    from app.session.scenario import OperatorChoice
+    from app.session.scenario import ReplayChoice
 
     base = with_overrides(load_scenario("thesis-teleop"), duration=15.0, record_viser=False)
-    run_scenario(base, tmp_path / "original")
-    replay = with_overrides(base, operator=OperatorChoice("replay",
-                                                          session=str(tmp_path / "original")))
+    original = run_scenario(base, tmp_path / "original")
+    assert {f.name for f in original.files} == {"metrics.json", "timeseries.csv", "operator.npz",
+                                                "teleop.png", "path.png"}
+    assert all(f.parent == tmp_path / "original" and f.stat().st_size > 0
+               for f in original.files)
+    replay = with_overrides(base, operator=ReplayChoice(str(tmp_path / "original")))
     run_scenario(replay, tmp_path / "replay")
     a = read_timeseries(tmp_path / "original" / "timeseries.csv")
     b = read_timeseries(tmp_path / "replay" / "timeseries.csv")
@@ -89,8 +92,40 @@ def test_replay_reproduces_the_recorded_robot_path(tmp_path):
 def test_nftsmc_under_the_same_faults_tracks_the_handle_worse(thesis):
     m_proposed, _ = thesis
     short = with_overrides(load_scenario("compare-nftsmc"), duration=40.0, record_viser=False)
-    m = run_scenario(short)
+    m = run_scenario(short).metrics
     if m["outcome"] == "ok":
         assert m["mae_handle_x_after_fault_m"] > 2 * m_proposed["mae_handle_x_after_fault_m"]
     else:  # it could not hold the handle at all: the safety stopped it
         assert m["outcome"].startswith("safe-stop")
+
+
+def test_a_run_without_out_writes_nothing_and_returns_its_closed_device_and_events():
+    from app.devices.simulated import SimulatedDevice
+    from app.session.build import description_of
+
+    scenario = with_overrides(load_scenario("thesis-teleop"), duration=0.5, record_viser=False)
+    device = SimulatedDevice(description_of(scenario), seed=scenario.seed)
+    result = run_scenario(scenario, device=device)
+    assert result.device is device and result.files == ()
+    assert result.metrics["duration_s"] == pytest.approx(0.5, abs=2e-3)
+    assert result.safety_events == () and result.metrics["outcome"] == "ok"
+
+
+def test_the_engine_view_records_what_the_snapshot_shows():
+    """The headless rows (a view of the engine) and the UI's rows (its snapshot) agree
+    column by column; only `t` differs in meaning (loop time against mission time)."""
+    from app.recording.timeseries import COLUMNS, timeseries_row
+    from app.session.build import build_engine
+    from app.session.headless import EngineTick
+
+    engine = build_engine(load_scenario("careless-feedback"))
+    try:
+        engine.start()
+        for _ in range(3000):   # 3 s: the robot moves, feedback and faults can show
+            engine.step()
+        a, b = timeseries_row(EngineTick(engine)), timeseries_row(engine.snapshot())
+    finally:
+        engine.device.close()
+    assert len(a) == len(b) == len(COLUMNS)
+    assert a[1:] == b[1:] and abs(a[0] - b[0]) < 2e-3
+    assert any(a[COLUMNS.index(c)] != 0 for c in ("robot_x", "cmd_v", "hand_fx"))

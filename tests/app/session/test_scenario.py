@@ -39,9 +39,12 @@ def test_shipped_scenarios_all_load():
 
 
 def test_a_good_file_parses(tmp_path):
+    from app.session.scenario import PilotChoice
+
     s = load_scenario(write(tmp_path, GOOD))
-    assert (s.controller, s.faults.name, s.world, s.operator.type, s.operator.careful) == (
-        "proposed", "haptic", "open", "pilot", False)
+    assert isinstance(s.operator, PilotChoice)
+    assert (s.haptic.controller, s.haptic.faults.name, s.world, s.operator.config.careful) == (
+        "proposed", "haptic", "open", False)
 
 
 @pytest.mark.parametrize("edit, message", [
@@ -102,3 +105,38 @@ def test_device_echo_and_hardware_bus_profile(tmp_path):
         f.write_text(bad)
         with pytest.raises(InputError, match=re.escape(key)):
             load_scenario(f)
+
+
+def test_left_out_keys_take_the_defaults_of_the_configs_they_set(tmp_path):
+    import dataclasses
+
+    from app.haptics.build import HapticConfig
+    from app.session.scenario import DeviceChoice, NoOperator, Scenario
+    from app.teleop.feedback import FeedbackConfig
+    from app.teleop.mapping import HandleMapping
+
+    s = load_scenario(write(tmp_path, 'name = "empty"\n'))
+    assert (s.haptic, s.feedback, s.mapping, s.device, s.operator) == (
+        HapticConfig(), FeedbackConfig(), HandleMapping(), DeviceChoice(), NoOperator())
+    assert dataclasses.replace(s, name=Scenario.name, source=Scenario.source) == Scenario()
+
+
+def test_keys_reach_the_nested_configs(tmp_path):
+    s = load_scenario(write(tmp_path, (GOOD + """
+[feedback]
+enabled = false
+gain = 2.0
+max_force = 5.0
+influence_distance = 0.3
+[mapping]
+travel = 0.02
+dead_zone = 0.2
+expo = 2.0
+""").replace('preset = "haptic"', 'preset = "haptic"\nstart = 3.0\ndisturbance = true')))
+    f, m = s.feedback, s.mapping
+    assert (f.enabled, f.max_force_n, f.influence_distance_m, s.feedback_gain) == (
+        False, 5.0, 0.3, 2.0)
+    assert (m.travel_x_m, m.travel_y_m, m.dead_zone, m.expo) == (0.02, 0.02, 0.2, 2.0)
+    assert s.haptic.disturbance and s.haptic.faults.legs
+    assert {(f.start, f.end) for f in s.haptic.faults.legs} == {(3.0, None)}
+    assert s.duration == 5.0 and s.stop_at_goal and not s.record_mcap

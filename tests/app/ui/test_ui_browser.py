@@ -241,7 +241,7 @@ def test_record_downloads_load(app, page, tmp_path_factory):
     import zstandard
     from mcap.reader import make_reader
 
-    from app.ui.record import COLUMNS
+    from app.recording.timeseries import COLUMNS
 
     open_folder(page, "Record")
     page.get_by_role("button", name="Start recording").click()

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from app.cli import main
+from app.recording.timeseries import COLUMNS, timeseries_row
 from app.session.commands import (
     ClearFaults,
     Command,
@@ -34,7 +35,6 @@ from app.session.process import EngineProcess, EngineSpec, SnapshotChannel, buil
 from app.ui.control_lock import ControlLock
 from app.ui.hand import HAND_GAIN, target_from_drag
 from app.ui.panel import check_scenario_path, faulty_text
-from app.ui.record import COLUMNS, csv_row
 from tests.conftest import wait_for
 
 
@@ -232,11 +232,12 @@ def test_frame_cost_and_status(ui):
 
 def test_recorder_rows_match_columns(ui):
     snap = ui.engine.current[0]
-    assert len(csv_row(snap)) == len(COLUMNS)
+    assert len(timeseries_row(snap)) == len(COLUMNS)
     ui.recorder.start()
     ui.frame(snap, {})
     ui.recorder.stop()
-    assert ui.recorder.viser_bytes and ui.recorder.csv_text().startswith("t_s,state")
+    lines = ui.recorder.csv_text().splitlines()
+    assert ui.recorder.viser_bytes and lines[0] == ",".join(COLUMNS) and len(lines) == 2
 
 
 def test_bad_scenario_path_is_an_input_error(tmp_path):
