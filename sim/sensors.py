@@ -82,13 +82,13 @@ class ForceTorqueSensor:
     torque_resolution: float               # [N m per count]
     capacity: np.ndarray                   # (6,) [N, N m]
     noise_std: np.ndarray                  # (6,) [N, N m]
-    bias: np.ndarray | None = None         # (6,) [N, N m]
+    bias: np.ndarray | None = None         # (6,) [N, N m]; None = no bias
     rng: np.random.Generator | None = None
 
     def __post_init__(self) -> None:
         self.capacity = np.asarray(self.capacity, float)
         self.noise_std = np.asarray(self.noise_std, float)
-        self.bias = np.zeros(6) if self.bias is None else np.asarray(self.bias, float)
+        self._bias = np.zeros(6) if self.bias is None else np.asarray(self.bias, float)
         self.resolution = np.array([self.force_resolution] * 3 + [self.torque_resolution] * 3)
         self.rng = self.rng or np.random.default_rng(0)
         self._noisy = bool(np.any(self.noise_std > 0))
@@ -99,7 +99,7 @@ class ForceTorqueSensor:
         """The reading of the true wrench sign * wrench (6,), and the overload flags."""
         out, overload = np.empty(6), np.empty(6)
         noise = self._noise.next() if self._noisy else _NO_NOISE
-        if ft_measure(np.asarray(wrench, dtype=float), sign, self.bias, noise, self.capacity,
+        if ft_measure(np.asarray(wrench, dtype=float), sign, self._bias, noise, self.capacity,
                       self.resolution, out, overload):
             return out, tuple(bool(x) for x in overload)
         return out, _NO_OVERLOAD

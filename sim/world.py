@@ -213,7 +213,8 @@ def build_space(geometry: Geometry) -> pymunk.Space:
         pymunk.Circle(sb, float(r), offset=(float(cx), float(cy)))
         for cx, cy, r in geometry.circles
     ]
-    shapes += [pymunk.Poly(sb, [tuple(map(float, v)) for v in poly]) for poly in geometry.polygons]
+    shapes += [pymunk.Poly(sb, [(float(x), float(y)) for x, y in poly])
+               for poly in geometry.polygons]
     for shape in shapes:
         shape.filter = OBSTACLE_FILTER
         shape.collision_type = COLLISION_TYPE_OBSTACLE

@@ -75,13 +75,13 @@ def parse_world(t: Table, source: str) -> WorldSpec:
         raw = route.raw("waypoints")
         if not isinstance(raw, list):
             raise route.error("waypoints", "expected a list of [x, y] points")
-        points = []
+        points: list[tuple[float, float]] = []
         for i, p in enumerate(raw):
             if not isinstance(p, list) or len(p) != 2:
                 raise route.error(f"waypoints[{i}]", f"expected [x, y], got {p!r}")
-            points.append(tuple(route.check_number(f"waypoints[{i}][{j}]", v, min=-MAX_COORD_M,
-                                                   max=MAX_COORD_M, unit="m")
-                                for j, v in enumerate(p)))
+            x, y = (route.check_number(f"waypoints[{i}][{j}]", v, min=-MAX_COORD_M,
+                                       max=MAX_COORD_M, unit="m") for j, v in enumerate(p))
+            points.append((x, y))
         route.finish()
         waypoints = tuple(points)
 
