@@ -191,7 +191,7 @@ def parse_controller_table(table: Table, known_names: tuple[str, ...]) -> Contro
     name = table.string("name", choices=known_names)
     preset_name = table.string("preset", "simulation", choices=tuple(GAIN_PRESETS))
     overrides = table.table("overrides", {})
-    changes = {}
+    changes: dict[str, float] = {}   # the exponents' terms are ints, which are floats here
     for key in list(overrides.data):
         if key not in GAIN_NAMES:
             raise overrides.error(key, f"unknown gain; known: {', '.join(GAIN_NAMES)}")

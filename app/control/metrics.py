@@ -199,10 +199,11 @@ class MetricsAccumulator:
         self._fold()
         if not self._count:
             return dict.fromkeys(METRIC_KEYS, 0.0)
-        if not self._timed.any():
+        timed = self._timed   # set with the first sample, so whenever _count > 0
+        if timed is None or not timed.any():
             reach = 0.0
         else:
-            reach = float(self._settled[self._timed].max())
+            reach = float(self._settled[timed].max())
         return {"chattering_n_per_s": self._rate_sum / (6 * (self._count - 1))
                 if self._count > 1 else 0.0,
                 "rms_tau_n": math.sqrt(self._sq_sum / (6 * self._count)),
@@ -232,16 +233,16 @@ class MetricsAccumulator:
         if self._band is None:
             a0 = np.abs(s[0])
             self._band, self._timed = REACHING_FRACTION * a0, a0 >= REACHING_MIN_S0
-        self._fold_reaching(t, s)
+        self._fold_reaching(t, s, self._band)
         self._prev = np.concatenate([[t[-1]], tau[-1]])
         self._count += len(t)
 
-    def _fold_reaching(self, t: np.ndarray, s: np.ndarray) -> None:
+    def _fold_reaching(self, t: np.ndarray, s: np.ndarray, band: np.ndarray) -> None:
+        """Fold rows (t, s) into the settle times; band: the per-axis reaching band."""
         m = t < self._t_end
         if not m.any():
             return
         t, a = t[m], np.abs(s[m])
-        band = self._band
         outside = np.where(band > 0, a >= band, a > 0)
         for i in range(6):
             idx = np.flatnonzero(outside[:, i])

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import sys
+from typing import Any, TextIO
 
 from sim.jit import kernel
 
@@ -20,13 +21,14 @@ def compiled_on_disk() -> bool:
     """Whether the tick's kernel is in numba's on-disk cache for the current source."""
     from app.core import tick
 
+    dispatcher: Any = tick.period   # numba's; `sim.jit.kernel` types it as the Python function
     try:  # numba's cache index: empty when missing or made from other source
-        return bool(tick.period._cache._cache_file._load_index())  # noqa: SLF001
+        return bool(dispatcher._cache._cache_file._load_index())  # noqa: SLF001
     except (AttributeError, OSError):  # another numba layout: assume it must compile
         return False
 
 
-def announce_compilation(stream=None) -> bool:
+def announce_compilation(stream: TextIO | None = None) -> bool:
     """Print "compiling the control core (first run only)" once per process, to stderr by
     default, when the kernels are not cached yet; True when it printed."""
     global _checked

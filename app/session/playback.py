@@ -39,10 +39,11 @@ def make_server(rec: Path, client_page: Path, port: int) -> http.server.Threadin
 
     class Handler(http.server.BaseHTTPRequestHandler):
         def do_GET(self) -> None:   # noqa: N802 - http.server's name
-            path, ctype = files.get(self.path.split("?", 1)[0], (None, None))
-            if path is None:
+            entry = files.get(self.path.split("?", 1)[0])
+            if entry is None:
                 self.send_error(404)
                 return
+            path, ctype = entry
             data = path.read_bytes()
             self.send_response(200)
             self.send_header("Content-Type", ctype)

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from app.control.controllers import CONTROLLERS, ControlOutput, make_controller
+from app.control.controllers import CONTROLLERS, make_controller
 from app.control.gains import GAIN_PRESETS
 from app.control.surface import equivalent_acceleration, surface
 from app.errors import InputError
@@ -50,10 +50,10 @@ def test_each_controller_drives_a_double_integrator_to_the_reference(name):
         out = c.step(dt, x, target, np.zeros(6), np.zeros(6), J)
         a = out.F / m_true + d
         x, v = x + v * dt + 0.5 * a * dt * dt, v + a * dt
-    assert isinstance(out, ControlOutput)
     assert out.tau == pytest.approx(out.F)  # J = I
     bound = 2e-4 if name == "nftsmc" else 1e-6
     assert np.abs(target - x).max() < bound
+    assert np.abs(out.s).max() < 5 * bound  # it arrived on the sliding surface and stays
     if name != "nftsmc":
         # x3 = d + (1/m_true - 1/m_nom) F = the lumped disturbance in acceleration
         assert out.x3_hat == pytest.approx(d + (1 / m_true - 2.0) * out.F, abs=1e-3)

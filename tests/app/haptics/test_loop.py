@@ -1,3 +1,5 @@
+import time
+
 import numpy as np
 import pytest
 
@@ -116,8 +118,21 @@ def test_each_safety_trigger_holds_then_turns_forces_off(desc, mode, reason):
     assert loop.safety.events[-1].reason == "hold time over: forces off"
 
 
-def test_paced_run_keeps_going(desc):
+def test_paced_run_keeps_to_the_clock(desc):
+    """Paced, tick k never starts before k periods of wall time (bounds from below, which a
+    busy machine cannot break); unpaced, the same 200 ticks of the ideal device take a few
+    ms, so the test tells the two apart."""
     loop = build_loop(IdealDevice(desc), desc, HapticConfig())
     loop.reset()
-    loop.run(0.05, pace=True)
-    assert loop.ticks == 50
+    stamps: list[float] = []
+    t0 = time.perf_counter()
+    loop.run(0.2, pace=True, on_sample=lambda s: stamps.append(time.perf_counter() - t0))
+    elapsed = time.perf_counter() - t0
+    assert loop.ticks == len(stamps) == 200
+    assert elapsed >= 0.2
+    k = np.arange(200)
+    assert np.all(np.array(stamps) >= k * loop.dt)
+    loop.reset()
+    t0 = time.perf_counter()
+    loop.run(0.2)
+    assert time.perf_counter() - t0 < elapsed    # unpaced it does not wait
