@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
 from sim.errors import InputError
 
@@ -152,10 +152,26 @@ class Table:
             raise self.error(key, f"expected true or false, got {_type_name(value)} {value!r}")
         return value
 
+    @overload
+    def vector(self, key: str, n: Literal[2], default: Any = _MISSING, *,
+               min: float | None = None, max: float | None = None, unit: str = ""
+               ) -> tuple[float, float]: ...
+
+    @overload
+    def vector(self, key: str, n: Literal[3], default: Any = _MISSING, *,
+               min: float | None = None, max: float | None = None, unit: str = ""
+               ) -> tuple[float, float, float]: ...
+
+    @overload
+    def vector(self, key: str, n: int | None = None, default: Any = _MISSING, *,
+               min: float | None = None, max: float | None = None, unit: str = ""
+               ) -> tuple[float, ...]: ...
+
     def vector(self, key: str, n: int | None = None, default: Any = _MISSING, *,
                min: float | None = None, max: float | None = None, unit: str = ""
                ) -> tuple[float, ...]:
-        """A list of numbers, of length `n` when given, each within [min, max]."""
+        """A list of numbers, of length `n` when given, each within [min, max] (a 2- or
+        3-vector types as a pair or a triple)."""
         value = self.raw(key, default)
         if value is default and default is not _MISSING:
             return value

@@ -208,9 +208,9 @@ def _check_geometry(desc: DeviceDescription, geo: Table) -> None:
     geometry = desc.geometry()
     lengths = geometry.leg_lengths(desc.home_pose)
     lo, hi = desc.actuator.min_length, desc.actuator.max_length
-    for i, length in enumerate(lengths):
+    for leg, length in enumerate(lengths):
         if not lo <= length <= hi:
-            raise geo.error("home_pose", f"leg {i + 1} would be {length * 1000:.1f} mm long "
+            raise geo.error("home_pose", f"leg {leg + 1} would be {length * 1000:.1f} mm long "
                             f"at home, outside the stroke {lo * 1000:.1f}..{hi * 1000:.1f} mm")
     cond = np.linalg.cond(geometry.jacobian(desc.home_pose))
     if not np.isfinite(cond) or cond > 1e6:

@@ -16,6 +16,7 @@ uncertainty the observers absorb (spec Section 1).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
@@ -115,7 +116,8 @@ class ConstantDynamics:
 NOMINAL_MODELS = ("rigid-top", "platform", "with-handle", "identified", "estimated")
 
 
-def nominal_model(desc, kind: str = "rigid-top", model_file=None) -> NominalDynamics:
+def nominal_model(desc, kind: str = "rigid-top", model_file: str | Path | None = None
+                  ) -> NominalModel:
     """The controllers' nominal model of a described device.
 
     - "platform": the thesis's model, the platform alone.

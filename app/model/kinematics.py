@@ -11,7 +11,7 @@ virtual work the generalized force conjugate to X is F = J.T @ tau.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -69,13 +69,15 @@ class StewartGeometry:
     min_length: float
     max_length: float
     home: np.ndarray
+    # Writable contiguous copies of the joints for the kernels (one compiled variant, not two).
+    a: np.ndarray = field(init=False, repr=False, compare=False)
+    b: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for name in ("base_joints", "platform_joints", "home"):
             arr = np.array(getattr(self, name), dtype=float)
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
-        # Writable contiguous copies for the kernels (one compiled variant, not two).
         object.__setattr__(self, "a", np.array(self.base_joints))
         object.__setattr__(self, "b", np.array(self.platform_joints))
 
