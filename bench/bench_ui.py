@@ -26,6 +26,7 @@ RUN_S = 8.0
 
 @cache
 def _measure(browser: bool) -> tuple[float, float]:
+    from app.session.commands import SetHandTarget, Start
     from app.session.process import EngineProcess
     from app.ui.app import UiApp
 
@@ -40,8 +41,8 @@ def _measure(browser: bool) -> tuple[float, float]:
             pw = sync_playwright().start()
             ctx = launch(pw)
             open_ui(ctx, app.port)
-        app.send("start")
-        app.send("set_hand_target", offset=(0.012, 0.004))
+        app.send(Start())
+        app.send(SetHandTarget((0.012, 0.004)))
         time.sleep(1.5)
         p99s, frames = [], []
         end = time.monotonic() + RUN_S
