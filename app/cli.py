@@ -1,33 +1,43 @@
 """Command-line entry point `haptic-teleop`.
 
 Each subcommand lives in the module of its concept and exposes
-`register(subparsers)`; this file only assembles them and maps errors to exit
-codes: 0 done, 1 crash, 2 bad input (one line, no traceback).
+`register(subparsers)`, which adds its parser and sets `func(args) -> exit code`;
+this file only assembles them and maps errors to exit codes: 0 done, 1 crash,
+2 bad input (one line, no traceback).
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
+from collections.abc import Callable
+from typing import NoReturn
 
+from app.devices import cli as device_cli
+from app.devices import hardware_cli
 from app.errors import DeviceError, InputError, Interrupted
+from app.reproduce import cli as reproduce_cli
+from app.research import cli as research_cli
+from app.session import cli as session_cli
+from app.teleop import world_cli
+from app.ui import cli as ui_cli
 
-# Modules that add subcommands, in the order `--help` lists them.
-COMMAND_MODULES = [
-    "app.devices.cli",
-    "app.reproduce.cli",
-    "app.devices.hardware_cli",
-    "app.teleop.world_cli",
-    "app.ui.cli",
-    "app.session.cli",
-    "app.research.cli",
-]
+# What adds the subcommands, in the order `--help` lists them.
+REGISTRARS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
+    device_cli.register,
+    reproduce_cli.register,
+    hardware_cli.register,
+    world_cli.register,
+    ui_cli.register,
+    session_cli.register,
+    research_cli.register,
+)
+
 
 class OneLineErrorParser(argparse.ArgumentParser):
     """A bad option is one line too (no usage block), exit 2; subcommands inherit it."""
 
-    def error(self, message: str):
+    def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
@@ -38,9 +48,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version",
                         version=f"%(prog)s {_version()}")
+    parser.set_defaults(func=None)  # each subcommand sets its own
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMAND_MODULES:
-        importlib.import_module(name).register(sub)
+    for register in REGISTRARS:
+        register(sub)
     return parser
 
 
@@ -64,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     if _bare_ui(argv):
         argv = ["ui", *argv]
     args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
+    if args.func is None:
         parser.print_help()
         return 2
     try:

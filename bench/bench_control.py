@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import time
 
-from app.control.controllers import make_controller
+import numpy as np
+
+from app.control.controllers import Controller, ControlOutput, make_controller
 from app.control.faults import FAULT_PRESETS as FAULTS
 from app.control.faults import Disturbance
 from app.control.gains import GAIN_PRESETS
@@ -31,17 +33,22 @@ def _setup():
 
 
 class _Recorder:
-    def __init__(self, c):
-        self.c, self.display_name, self.inputs = c, c.display_name, []
+    """A `Controller` that keeps the inputs of each of `c`'s steps (to replay them)."""
+
+    def __init__(self, c: Controller) -> None:
+        self.c, self.name, self.display_name = c, c.name, c.display_name
+        self.inputs: list[tuple] = []   # (dt, pose_measured, X_d, Xd_dot, Xd_ddot, J) each
 
     @property
-    def acceleration_command(self):
+    def acceleration_command(self) -> np.ndarray:
         return self.c.acceleration_command
 
-    def reset(self, pose):
+    def reset(self, pose: np.ndarray) -> None:
         self.c.reset(pose)
 
-    def step(self, *args):
+    def step(self, dt: float, pose_measured: np.ndarray, X_d: np.ndarray, Xd_dot: np.ndarray,
+             Xd_ddot: np.ndarray, J: np.ndarray) -> ControlOutput:
+        args = (dt, pose_measured, X_d, Xd_dot, Xd_ddot, J)
         self.inputs.append(args)
         return self.c.step(*args)
 

@@ -17,16 +17,20 @@ import importlib.util
 import json
 import os
 import sys
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
 
-def discover() -> dict:
-    found = {}
+def discover() -> dict[str, Callable[[], float]]:
+    """Every `BENCHMARKS` entry of bench/bench_*.py, by name."""
+    found: dict[str, Callable[[], float]] = {}
     for path in sorted(HERE.glob("bench_*.py")):
         spec = importlib.util.spec_from_file_location(path.stem, path)
+        if spec is None or spec.loader is None:  # only for a path that is not a .py file
+            raise ImportError(f"{path}: cannot be loaded as a Python module")
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
         found.update(module.BENCHMARKS)
@@ -56,7 +60,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 @contextlib.contextmanager
-def _stdout_to_stderr(enabled: bool):
+def _stdout_to_stderr(enabled: bool) -> Iterator[None]:
     """With --json, anything a benchmark prints (a server's banner, a child process's
     output) goes to stderr, at the file-descriptor level: stdout carries the JSON only."""
     if not enabled:

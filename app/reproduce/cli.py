@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import json
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from app.errors import InputError, Interrupted
@@ -14,7 +15,7 @@ from app.output_paths import check_output_dir
 from sim.table import MAX_DURATION_S
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     from app.reproduce.tables import NAMES
 
     p = sub.add_parser("reproduce", help="reproduce the thesis's Figure 5 (fig5), Tables 2 "
@@ -45,7 +46,7 @@ def register(sub) -> None:
     p.set_defaults(func=_run)
 
 
-def _run(args) -> int:
+def _run(args: argparse.Namespace) -> int:
     from app.reproduce import tables as reproduce
 
     if (args.nominal == "estimated") != (args.nominal_file is not None):
@@ -65,13 +66,13 @@ def _run(args) -> int:
         duration = _duration(args, table9.Table9Settings.duration, table9.FAULT_START)
         print(f"table9: NFTSMC, FTC-NFTSMC1, Proposed FTC and the baselines; "
               f"{', '.join(table9.GAIN_SETS)} gains; {duration:g} s each", flush=True)
-        settings = table9.Table9Settings(duration=duration,
-                                         nominal=args.nominal or table9.Table9Settings.nominal,
-                                         nominal_file=args.nominal_file,
-                                         plant=args.plant or table9.Table9Settings.plant)
+        settings9 = table9.Table9Settings(duration=duration,
+                                          nominal=args.nominal or table9.Table9Settings.nominal,
+                                          nominal_file=args.nominal_file,
+                                          plant=args.plant or table9.Table9Settings.plant)
         _make_dir(out)
         with _interruptible(out, args.name, reproduce.progress_printer(sys.stderr)) as progress:
-            table9.reproduce_table9(out, settings, progress=progress)
+            table9.reproduce_table9(out, settings9, progress=progress)
         return 0
     duration = _duration(args, reproduce.TableSettings.duration, reproduce.FAULT_START)
     settings = reproduce.TableSettings(duration=duration, start=args.start,
@@ -96,15 +97,16 @@ def _make_dir(out: Path) -> None:
 
 
 @contextlib.contextmanager
-def _interruptible(out: Path, name: str, show: Callable[[str, float, float], None]):
+def _interruptible(out: Path, name: str, show: Callable[[str, float, float], None]
+                   ) -> Iterator[Callable[[str, float, float], None]]:
     """A progress callback that stops the reproduction at SIGINT/SIGTERM (between simulated
     ticks: the plant is simulated, its safe state is simply not to step it); then
     `out/metrics.json` says where it stopped and `Interrupted` goes to the CLI (130/143)."""
-    where = {"controller": None, "t": 0.0}
+    where: dict[str, str | None] = {"controller": None}  # the one running when interrupted
 
     with catch_interrupts() as flag:
         def progress(controller: str, t: float, duration: float) -> None:
-            where.update(controller=controller, t=t)
+            where["controller"] = controller
             show(controller, t, duration)
             flag.check(t)
 
@@ -119,7 +121,7 @@ def _interruptible(out: Path, name: str, show: Callable[[str, float, float], Non
             raise
 
 
-def _duration(args, default: float, fault_start: float) -> float:
+def _duration(args: argparse.Namespace, default: float, fault_start: float) -> float:
     """--duration, or the table's default; it must reach past the fault onset."""
     duration = default if args.duration is None else args.duration
     if not fault_start < duration <= MAX_DURATION_S:  # NaN fails too

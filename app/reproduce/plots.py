@@ -39,7 +39,7 @@ def plot_fig5(path: Path, t: np.ndarray, series: dict, starts: tuple[float, ...]
     plt.close(fig)
 
 
-def _decimate(r: TrackingResult, step: int = 10):
+def _decimate(r: TrackingResult, step: int = 10) -> slice:
     return slice(None, None, step)
 
 

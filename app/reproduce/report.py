@@ -12,14 +12,20 @@ the faults, the start off the trajectory), so each axis above the thesis says wh
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from app.haptics.tracking import AXES
+
+if TYPE_CHECKING:
+    from app.devices.description import DeviceDescription
+    from app.devices.haptic_device import HapticDevice
+    from app.reproduce.tables import TableSettings, TableSpec
 
 QUANTIZATION_FREE_COUNTS = 2**24   # encoder counts over the stroke: ~5 nm steps
 FINE_PERIOD_S = 0.0005             # the sample-time variant [s]
 
 
-def _f(v, fmt: str = ".3g") -> str:
+def _f(v: float | None, fmt: str = ".3g") -> str:
     return "-" if v is None else format(v, fmt)
 
 
@@ -131,7 +137,7 @@ def markdown_table(table: str, doc: dict) -> str:
 
 
 # -- where an axis stays above the thesis ------------------------------------------------
-def sensitivity(settings, spec, log: Callable[[str], None] = print,
+def sensitivity(settings: TableSettings, spec: TableSpec, log: Callable[[str], None] = print,
                 progress: Callable[[str, float, float], None] | None = None,
                 name: str = "proposed") -> dict[str, dict[str, float]]:
     """MAE per axis of `name` with one cause removed at a time (the table's setup otherwise)."""
@@ -146,22 +152,21 @@ def sensitivity(settings, spec, log: Callable[[str], None] = print,
     # the sample-time variant: the same device on a finer physics and control period
     fine_dev.plant = MujocoDevice(desc, ft_noise=False, timestep=FINE_PERIOD_S)
     fine_dev.period = FINE_PERIOD_S
-    variants = {
-        "no encoder quantization": dict(desc=with_counts(desc, QUANTIZATION_FREE_COUNTS)),
-        "f_d off": dict(settings=replace(settings, disturbance=False)),
-        f"{FINE_PERIOD_S * 1000:g} ms sample time": dict(device=fine_dev),
-        "no faults": dict(settings=replace(settings, faults="none")),
-        "start on the trajectory": dict(settings=replace(settings, start="on-trajectory")),
+    # label -> (settings, description, device) of the run; None: the table's own
+    variants: dict[str, tuple[TableSettings, DeviceDescription | None, HapticDevice | None]] = {
+        "no encoder quantization": (settings, with_counts(desc, QUANTIZATION_FREE_COUNTS), None),
+        "f_d off": (replace(settings, disturbance=False), None, None),
+        f"{FINE_PERIOD_S * 1000:g} ms sample time": (settings, None, fine_dev),
+        "no faults": (replace(settings, faults="none"), None, None),
+        "start on the trajectory": (replace(settings, start="on-trajectory"), None, None),
     }
     out = {}
-    for label, kw in variants.items():
-        st = kw.pop("settings", settings)
-
-        def report(t: float, _label=label, _duration=st.duration) -> None:
+    for label, (st, variant_desc, device) in variants.items():
+        def report(t: float, _label: str = label, _duration: float = st.duration) -> None:
             if progress is not None:
                 progress(f"why: {_label}"[:17], t, _duration)
-        r = run_table_controller(name, st, gains=spec.gains[0], disturbance=spec.disturbance,
-                                 progress=report, **kw)
+        r = run_table_controller(name, st, desc=variant_desc, gains=spec.gains[0],
+                                 disturbance=spec.disturbance, device=device, progress=report)
         out[label] = r.mae()
         log(f"  sensitivity ({label}): " + ", ".join(f"{a} {v:.3g}" for a, v in out[label].items()))
     return out
@@ -183,7 +188,7 @@ def sensitivity_markdown(study: dict[str, dict[str, float]], controllers: dict[s
     lines.append("")
     for a in above:
         shares = {label: 1.0 - mae[a] / ours[a] for label, mae in study.items()}
-        best = max(shares, key=shares.get)
+        best = max(shares, key=shares.__getitem__)
         parts = ", ".join(f"{label} {100 * s:+.0f} %" for label, s in shares.items())
         below = [label for label, mae in study.items() if mae[a] <= ref[a]]
         lines.append(f"- {a}: change of the MAE when removing each cause: {parts} (reduction "

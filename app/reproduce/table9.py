@@ -76,7 +76,7 @@ class Table9Run:
     def summary(self) -> dict:
         err = np.abs(self.ref_xy - self.pose_xy)
         after = self.t >= FAULT_START
-        def mean(a):
+        def mean(a: np.ndarray) -> float | None:
             return float(np.mean(a)) if len(a) else None
         metrics = signal_metrics(self.t, self.tau, self.s, self.x3_hat,
                                  onsets_of(FAULT_PRESETS["haptic"]))
@@ -98,7 +98,8 @@ class Table9Run:
         return cols
 
 
-def run_one(name: str, gains: str, settings: Table9Settings, desc=None,
+def run_one(name: str, gains: str, settings: Table9Settings,
+            desc: DeviceDescription | None = None,
             progress: Callable[[str, float, float], None] | None = None) -> Table9Run:
     desc = (desc or DeviceDescription.default()).with_payload(settings.plant)
     device = SimulatedDevice(desc, seed=settings.seed)
@@ -135,7 +136,7 @@ def run_one(name: str, gains: str, settings: Table9Settings, desc=None,
 
 
 def markdown(summaries: dict[str, dict], settings: Table9Settings) -> str:
-    def f(v, fmt=".4g"):
+    def f(v: float | None, fmt: str = ".4g") -> str:
         return "-" if v is None else format(v, fmt)
     lines = ["# Table 9: haptic device MAE in x and y (m), `haptic` faults from 10 s", "",
              f"{settings.duration:g} s per run, seeded random operator (seed {settings.seed}) "

@@ -28,6 +28,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
@@ -35,6 +36,11 @@ from app.control import reaching_laws as rl
 from app.control.metrics import json_safe, onsets_of
 from app.errors import HapticTeleopError, Interrupted
 from app.haptics.tracking import AXES, TrackingResult, eq38, run_tracking
+
+if TYPE_CHECKING:
+    from app.devices.description import DeviceDescription
+    from app.devices.haptic_device import HapticDevice
+    from app.model.dynamics import NominalModel
 
 FIG5_PARAMS = {"k1": 3.0, "k2": 4.0, "w1": 0.8, "w2": 1.5, "r": 1.5, "epsilon": 0.1,
                "eta": 0.1, "c": 0.2}
@@ -154,22 +160,24 @@ class TableSettings:
         return self.nominal or DEFAULT_NOMINAL[self.plant]
 
 
-def nominal_model(desc, kind: str, model_file: str | None = None):
+def nominal_model(desc: DeviceDescription, kind: str,
+                  model_file: str | None = None) -> NominalModel:
     """The controllers' nominal model (see `app.model.dynamics.nominal_model`)."""
     from app.model.dynamics import nominal_model as model
 
     return model(desc, kind, model_file=model_file)
 
 
-def plant_description(plant: str, desc=None):
+def plant_description(plant: str, desc: DeviceDescription | None = None) -> DeviceDescription:
     """The default (or given) device description carrying `plant`'s payload."""
     from app.devices.description import DeviceDescription
 
     return (desc or DeviceDescription.default()).with_payload(plant)
 
 
-def run_table_controller(name: str, settings: TableSettings, desc=None, gains: str = "simulation",
-                         disturbance: bool = True, device=None,
+def run_table_controller(name: str, settings: TableSettings,
+                         desc: DeviceDescription | None = None, gains: str = "simulation",
+                         disturbance: bool = True, device: HapticDevice | None = None,
                          progress: Callable[[float], None] | None = None) -> TrackingResult:
     """One controller of a table on a fresh simulated device (or `device`, reset here).
 
@@ -258,7 +266,7 @@ def reproduce_table(table: str, out: Path, settings: TableSettings | None = None
                 f"{DISPLAY_NAMES[name]} ({gains})"
             seen = [0.0]
 
-            def report(t: float, _label=label, _seen=seen) -> None:
+            def report(t: float, _label: str = label, _seen: list[float] = seen) -> None:
                 _seen[0] = t
                 if progress is not None:
                     progress(_label, t, settings.duration)
@@ -307,12 +315,12 @@ def reproduce_table(table: str, out: Path, settings: TableSettings | None = None
     return doc
 
 
-def with_counts(desc, counts: int):
+def with_counts(desc: DeviceDescription, counts: int) -> DeviceDescription:
     """`desc` with `counts` encoder counts over the stroke (a quantization study)."""
     return replace(desc, actuator=replace(desc.actuator, position_counts=counts))
 
 
-def progress_printer(stream) -> Callable[[str, float, float], None]:
+def progress_printer(stream: TextIO) -> Callable[[str, float, float], None]:
     """A progress callback writing one updating line per controller to `stream` (a tty)."""
     def show(name: str, t: float, duration: float) -> None:
         end = "\n" if t >= duration else ""

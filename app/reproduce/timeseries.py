@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import csv
 import importlib.util
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +38,7 @@ def tracking_columns(r: TrackingResult) -> dict[str, np.ndarray]:
 
 
 def write_timeseries(out: Path, name: str,
-                     blocks: list[tuple[Mapping[str, str], Mapping[str, np.ndarray]]]) -> Path:
+                     blocks: Sequence[tuple[Mapping[str, str], Mapping[str, np.ndarray]]]) -> Path:
     """Write `blocks` (labels, columns) one under the other; return the file written.
 
     labels: text columns constant over a block (e.g. {"controller": "NFTSMC"});

@@ -10,7 +10,9 @@ heatmap.png (when the file asks for one), campaign.toml (a copy of the file).
 from __future__ import annotations
 
 import shutil
+from collections.abc import Callable
 from pathlib import Path
+from typing import TextIO
 
 from app.research.campaign_file import CampaignSpec, expand
 from app.research.campaign_report import plot_boxes, plot_heatmap, summary_markdown
@@ -20,8 +22,9 @@ from app.research.runs import run
 from app.research.workers import Executor
 
 
-def run_campaign(spec: CampaignSpec, out: Path, executor: Executor, stream=None,
-                 log=print) -> list[dict]:
+def run_campaign(spec: CampaignSpec, out: Path, executor: Executor,
+                 stream: TextIO | None = None,
+                 log: Callable[[str], None] = print) -> list[dict]:
     """Run what is not yet finished; write the outputs; return the rows (campaign order)."""
     out = Path(out)
     store = ResultsStore(out)

@@ -224,9 +224,10 @@ def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
     return CampaignSpec(name, doc.source, task, controllers, presets, overrides, plan, heatmap)
 
 
-def parse_draw_factors(f: Table, base: Path):
+def parse_draw_factors(f: Table, base: Path
+                       ) -> tuple[tuple[str, ...] | FaultDraws, dict, tuple[int, ...]]:
     """(faults, plant, seeds) from a table with faults | fault_draws, plant, seeds."""
-    from app.control.faults import GAIN_PRESETS as FAULT_PRESETS
+    from app.control.faults import FAULT_PRESETS
 
     if "fault_draws" in f and "faults" in f:
         raise f.error("fault_draws", "give either faults (a list) or fault_draws, not both")
@@ -235,17 +236,18 @@ def parse_draw_factors(f: Table, base: Path):
         legs = d.vector("legs", 2)
         if not (1 <= legs[0] <= legs[1] <= 6) or any(v != int(v) for v in legs):
             raise d.error("legs", f"expected [min, max] leg counts in 1..6, got {list(legs)}")
-        faults = FaultDraws((int(legs[0]), int(legs[1])), _pair(d, "rho", 0.0, 1.0),
-                            _pair(d, "bias"), _pair(d, "onset", 0.0))
+        faults: tuple[str, ...] | FaultDraws = FaultDraws(
+            (int(legs[0]), int(legs[1])), _pair(d, "rho", 0.0, 1.0), _pair(d, "bias"),
+            _pair(d, "onset", 0.0))
         d.finish()
     else:
-        faults = tuple(f.raw("faults", ["simulation"]))
-        for spec in faults:
+        names = tuple(f.raw("faults", ["simulation"]))
+        for spec in names:
             if not isinstance(spec, str) or (spec not in FAULT_PRESETS
                                              and not (base / spec).is_file()):
                 raise f.error("faults", f"{spec!r} is neither a fault preset "
                                         f"({', '.join(FAULT_PRESETS)}) nor a fault file")
-        faults = tuple(s if s in FAULT_PRESETS else str((base / s).resolve()) for s in faults)
+        faults = tuple(s if s in FAULT_PRESETS else str((base / s).resolve()) for s in names)
     p = f.table("plant", {})
     plant = {k: _levels(p, k, v, "bool" if isinstance(v, bool) else "number")
              for k, v in PLANT_FACTORS.items()}
@@ -296,6 +298,8 @@ def draws(spec: DrawPlan) -> list[dict]:
     """The sampled draws: each a dict of faults, plant factors and seed."""
     plant_names = list(spec.plant)
     if spec.method == "grid":
+        # parse_sampling refuses fault_draws with grid sampling: the faults are names here
+        assert not isinstance(spec.faults, FaultDraws)
         out = []
         for faults, *levels, seed in itertools.product(
                 spec.faults, *(spec.plant[k] for k in plant_names), spec.seeds):

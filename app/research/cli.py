@@ -19,7 +19,7 @@ def _workers(text: str) -> int:
     return n
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("campaign", help="run a Monte Carlo / grid campaign of runs and "
                        "summarize its metrics")
     p.add_argument("file", help="campaign file (TOML), e.g. app/data/campaigns/smoke.toml")
@@ -42,7 +42,7 @@ def _check_out(out: Path) -> None:
         raise InputError(f"--out {out}: exists and is not a directory")
 
 
-def cmd_campaign(args) -> int:
+def cmd_campaign(args: argparse.Namespace) -> int:
     from app.research.campaign import run_campaign
     from app.research.campaign_file import load_campaign
     from app.research.workers import make_executor

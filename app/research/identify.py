@@ -29,12 +29,19 @@ samples.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from app.model.dynamics import GRAVITY
 from app.model.model_file import EstimatedModel, inertia_matrix
+
+if TYPE_CHECKING:
+    from app.devices.description import DeviceDescription
+    from app.devices.haptic_device import HapticDevice
+    from app.model.kinematics import StewartGeometry
 
 # Excitation: frequencies [Hz] per axis (x, y, z, roll, pitch, yaw) and peak offsets.
 FREQS_HZ = ((0.31, 1.13, 2.07), (0.43, 1.37, 2.29), (0.53, 1.61, 1.97),
@@ -52,7 +59,7 @@ PARAMS = ("m", "hx", "hy", "hz", "ixx", "iyy", "izz", "ixy", "ixz", "iyz", "m_le
 class Excitation:
     """Sum-of-sines reference about home: X_d, dX_d/dt, d2X_d/dt2 at t, ramped in smoothly."""
 
-    def __init__(self, home, scale: float = 1.0) -> None:
+    def __init__(self, home: np.ndarray, scale: float = 1.0) -> None:
         self.home = np.asarray(home, float)
         self.scale = scale
         rng = np.random.default_rng(7)
@@ -60,7 +67,7 @@ class Excitation:
         self.w = 2 * math.pi * np.array(FREQS_HZ)
         self.amp = np.array(PEAK)[:, None] / 3 * np.ones((6, 3))
 
-    def __call__(self, t: float):
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         arg = self.w * t + self.phase
         a = self.amp * self.scale
         x = (a * np.sin(arg)).sum(1)
@@ -77,7 +84,8 @@ class Excitation:
         return (self.amp * self.scale * self.w).sum(1)
 
 
-def safe_excitation(geometry, desc, duration: float) -> Excitation:
+def safe_excitation(geometry: StewartGeometry, desc: DeviceDescription,
+                    duration: float) -> Excitation:
     """The excitation, scaled down until it keeps the stroke margin and the speed budget."""
     from app.haptics.safety import SafetyConfig
 
@@ -116,17 +124,17 @@ def smooth(x: np.ndarray, dt: float) -> np.ndarray:
     return np.stack([np.convolve(xp[:, j], k, mode="valid") for j in range(x.shape[1])], 1)
 
 
-def _skew(v) -> np.ndarray:
+def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def _L(v) -> np.ndarray:
+def _L(v: np.ndarray) -> np.ndarray:
     """I v = L(v) [ixx, iyy, izz, ixy, ixz, iyz]."""
     return np.array([[v[0], 0, 0, v[1], v[2], 0], [0, v[1], 0, v[0], 0, v[2]],
                      [0, 0, v[2], 0, v[0], v[1]]])
 
 
-def regression(geometry, rec: Recording) -> tuple[np.ndarray, np.ndarray]:
+def regression(geometry: StewartGeometry, rec: Recording) -> tuple[np.ndarray, np.ndarray]:
     """(A (6N, 11), y (6N,)): the regressor rows and the actuators' wrench (body frame)."""
     from app.model.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation
 
@@ -173,7 +181,7 @@ def regression(geometry, rec: Recording) -> tuple[np.ndarray, np.ndarray]:
     return np.vstack(rows), np.concatenate(ys)
 
 
-def fit(geometry, rec: Recording) -> EstimatedModel:
+def fit(geometry: StewartGeometry, rec: Recording) -> EstimatedModel:
     """Least-squares estimate with standard errors (see the module docstring)."""
     A, y = regression(geometry, rec)
     n = len(y) // 6
@@ -195,14 +203,16 @@ def fit(geometry, rec: Recording) -> EstimatedModel:
     I_c = I_P - m * (float(c @ c) * np.eye(3) - np.outer(c, c))
     inertia = (I_c[0, 0], I_c[1, 1], I_c[2, 2], I_c[0, 1], I_c[0, 2], I_c[1, 2])
     return EstimatedModel(
-        mass=m, com=tuple(float(v) for v in com), inertia=tuple(float(v) for v in inertia),
+        mass=m, com=(float(com[0]), float(com[1]), float(com[2])),
+        inertia=tuple(float(v) for v in inertia),
         leg_mass=float(theta[10]), mass_std=float(std[0]),
         com_std=tuple(float(v) for v in com_std),
         inertia_std=tuple(float(v) for v in std[4:10]), leg_mass_std=float(std[10]),
         residual_rms_n=float(np.sqrt(np.mean(raw_res ** 2))), samples=n)
 
 
-def record(device, desc, duration: float, pose_fn=None) -> Recording:
+def record(device: HapticDevice, desc: DeviceDescription, duration: float,
+           pose_fn: Callable[[], np.ndarray] | None = None) -> Recording:
     """Run the excitation on `device`; the leg lengths and the applied forces.
 
     pose_fn() -> pose (6,) for the watchdog: by default FK of the measured legs."""
@@ -218,7 +228,7 @@ def record(device, desc, duration: float, pose_fn=None) -> Recording:
                                  nominal_model(desc, "identified"), device.period,
                                  leg_force_limit=desc.actuator.max_force)
     if pose_fn is None:
-        def pose_fn():
+        def pose_fn() -> np.ndarray:
             return geometry.forward(device.read_leg_lengths())
     check = watchdog(pose_fn, geometry, stroke_of(desc), reference=ex)
     outcome = "ok"

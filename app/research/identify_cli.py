@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from app.errors import InputError
+
+if TYPE_CHECKING:
+    from app.devices.haptic_device import HapticDevice
 
 DEFAULT_DURATION_S = 20.0
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     from app.devices.factory import add_device_options
 
     p = sub.add_parser("identify", help="estimate the moving body's mass, COM, inertia and leg "
@@ -26,7 +31,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_identify)
 
 
-def cmd_identify(args) -> int:
+def cmd_identify(args: argparse.Namespace) -> int:
     from app.devices.description import DeviceDescription
     from app.devices.factory import device_from_args
     from app.research.identify import SETTLE_S, IdentifyError, fit, record
@@ -46,6 +51,7 @@ def cmd_identify(args) -> int:
         raise InputError(f"--out {out}: directory {out.parent} does not exist")
     desc = (DeviceDescription.from_file(args.device_file) if args.device_file
             else DeviceDescription.default())
+    device: HapticDevice
     if args.device == "sim":
         from app.devices.simulated import SimulatedDevice
 

@@ -3,6 +3,8 @@ scenarios write them) or gain keys at the top level."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from app.control.gains import GAIN_NAMES
 from sim.table import Table, load_toml
 
@@ -18,7 +20,7 @@ def read_overrides_table(t: Table) -> dict:
     return changes
 
 
-def load_overrides(path) -> tuple[dict, dict]:
+def load_overrides(path: str | Path) -> tuple[dict, dict]:
     """(overrides, {"name": ..., "preset": ...} of the file's [controller] table if any)."""
     doc = load_toml(path)
     if "controller" not in doc:

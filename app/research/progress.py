@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import time
+from typing import TextIO
 
 
 class ProgressBar:
-    def __init__(self, total: int, stream, label: str = "runs", already: int = 0) -> None:
+    """stream: where the bar goes (None: nowhere); redrawn in place on a terminal."""
+
+    def __init__(self, total: int, stream: TextIO | None, label: str = "runs",
+                 already: int = 0) -> None:
         self.total, self.stream, self.label = total, stream, label
         self.done = already
         self._already = already
         self._t0 = time.monotonic()
-        self._tty = bool(getattr(stream, "isatty", lambda: False)())
+        self._tty = stream is not None and stream.isatty()
 
     def line(self) -> str:
         elapsed = time.monotonic() - self._t0

@@ -13,13 +13,21 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from app.control.faults import Disturbance, FaultSet, LegFault, Signal, resolve_faults
 from app.haptics.safety import SafetyConfig
-from app.haptics.tracking import AXES, eq38
+from app.haptics.tracking import AXES, Trajectory, eq38
 from app.research.run_config import FaultDraw, RunConfig
+
+if TYPE_CHECKING:
+    from app.control.gains import Gains
+    from app.devices.description import DeviceDescription
+    from app.model.dynamics import NominalModel
+    from app.model.kinematics import StewartGeometry
 
 CHECK_EVERY_S = 0.01          # watchdog period [s of simulated time]
 MAX_POSITION_ERROR_M = 0.05   # |X_d - X| beyond which a run is stopped [m]
@@ -45,7 +53,8 @@ def fault_set(faults: str | FaultDraw) -> FaultSet:
     return resolve_faults(faults)
 
 
-def plant_description(desc, payload_pct: float, com_offset_mm: float):
+def plant_description(desc: DeviceDescription, payload_pct: float,
+                      com_offset_mm: float) -> DeviceDescription:
     """The description with the handle (the payload) heavier by payload_pct [%] and its COM
     higher by com_offset_mm [mm]."""
     if payload_pct == 0.0 and com_offset_mm == 0.0:
@@ -55,18 +64,19 @@ def plant_description(desc, payload_pct: float, com_offset_mm: float):
     return dataclasses.replace(desc, handle=handle)
 
 
-def gains_of(config: RunConfig):
+def gains_of(config: RunConfig) -> Gains:
     from app.control.gains import GAIN_PRESETS
 
     return GAIN_PRESETS[config.preset].replace(**dict(config.overrides))
 
 
-def watchdog(pose_fn, geometry, stroke: tuple[float, float], reference=eq38,
-             safety: SafetyConfig | None = None):
+def watchdog(pose_fn: Callable[[], np.ndarray], geometry: StewartGeometry,
+             stroke: tuple[float, float], reference: Trajectory = eq38,
+             safety: SafetyConfig | None = None) -> Callable[[float], None]:
     """progress(t) callback raising `SafeStop` when the pose pose_fn() (6,) leaves the band
     around reference(t), a leg leaves its stroke [m], the platform overspeeds or NaNs."""
     safety = safety or SafetyConfig()
-    state = {"last": None}
+    state: dict[str, tuple[float, np.ndarray] | None] = {"last": None}  # (t [s], pose)
 
     def check(t: float) -> None:
         pose = pose_fn()
@@ -88,17 +98,17 @@ def watchdog(pose_fn, geometry, stroke: tuple[float, float], reference=eq38,
     return check
 
 
-def stroke_of(desc) -> tuple[float, float]:
+def stroke_of(desc: DeviceDescription) -> tuple[float, float]:
     return (desc.actuator.min_length, desc.actuator.max_length)
 
 
-def nominal_for(config: RunConfig, desc):
+def nominal_for(config: RunConfig, desc: DeviceDescription) -> NominalModel:
     from app.model.dynamics import nominal_model
 
     return nominal_model(desc, config.nominal, model_file=config.nominal_file)
 
 
-def run(config: RunConfig, desc=None) -> dict:
+def run(config: RunConfig, desc: DeviceDescription | None = None) -> dict:
     """Run `config`; return its row: factor columns, metrics, outcome, simulated time [s]."""
     from app.control.controllers import make_controller
     from app.control.metrics import onsets_of

@@ -30,11 +30,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from app.control.gains import Gains
 from app.control.observers import expm
+
+if TYPE_CHECKING:
+    from app.devices.description import DeviceDescription
 
 NEAR_DECAY_PER_S = 1.0  # |decay rate| of the slowest mode below which a set is near the boundary
 SUPPORTED = {"nftsmc": "difference", "ftc-nftsmc1": "eso1", "proposed": "eso2"}
@@ -100,7 +105,8 @@ def reaching_slope(g: Gains) -> float:
     return k3 / g.eta + g.k2
 
 
-def _observer_matrices(kind: str, g: Gains):
+def _observer_matrices(kind: str, g: Gains
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Continuous observer dz/dt = A z + bx x1 + bu u, [x2_hat, x3_hat] = C z + d x1."""
     if kind == "eso1":
         mu = g.mu
@@ -113,7 +119,7 @@ def _observer_matrices(kind: str, g: Gains):
     return A, np.array([a1, a2 * a1]), np.array([0.0, 1]), A.copy(), np.array([a1, a2 * a1])
 
 
-def _observer_step(kind: str, g: Gains, T: float):
+def _observer_step(kind: str, g: Gains, T: float) -> tuple[np.ndarray, ...]:
     """One-period map: z_k = Phi z + gp x_prev + gn x_now + gu u; y = C z_k + d x_now."""
     if kind == "difference":
         tau = g.velocity_filter_s
@@ -171,8 +177,8 @@ def analyze(controller: str, gains: Gains, period: float, kappas: dict[str, floa
     return Analysis(controller, period, axes)
 
 
-def inertia_ratios(desc, nominal: str, model_file=None, effectiveness: float = 1.0
-                   ) -> dict[str, float]:
+def inertia_ratios(desc: DeviceDescription, nominal: str, model_file: str | Path | None = None,
+                   effectiveness: float = 1.0) -> dict[str, float]:
     """kappa per axis: the nominal model's diagonal mass over the plant's (the whole
     mechanism linearized at home, MuJoCo), times the actuators' effectiveness."""
     from app.haptics.tracking import AXES

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 
 from app.errors import InputError
@@ -9,7 +10,7 @@ from app.errors import InputError
 DEFAULT_PERIOD = 0.001  # [s], the device's 1 kHz control loop
 
 
-def register(sub) -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     from app.model.dynamics import NOMINAL_MODELS
     from app.research.stability import SUPPORTED
 
@@ -31,7 +32,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_analyze)
 
 
-def cmd_analyze(args) -> int:
+def cmd_analyze(args: argparse.Namespace) -> int:
     from app.control.gains import GAIN_PRESETS, GainsError
     from app.devices.description import DeviceDescription
     from app.research.overrides_file import load_overrides

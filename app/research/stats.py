@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,7 +43,7 @@ class MeanCI:
         return f"{self.mean:{fmt}} [{self.low:{fmt}}, {self.high:{fmt}}]"
 
 
-def mean_ci(values) -> MeanCI:
+def mean_ci(values: Iterable[float] | np.ndarray) -> MeanCI:
     """Mean and 95 % CI of the finite values."""
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]

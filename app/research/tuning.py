@@ -18,10 +18,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from app.research.campaign_file import draw_config, draws
 from app.research.run_config import RunConfig
 from app.research.tuning_file import GainRange, Objective, TuningSpec
+
+if TYPE_CHECKING:  # optuna is imported where it is used: `haptic-teleop` starts faster
+    import optuna
+
+    from app.research.stability import Analysis
 
 MAE_SCALE = 1000.0   # m -> mm and rad -> mrad in the objective
 
@@ -49,7 +55,7 @@ def rejected_score(objective: Objective, decay_rate_per_s: float) -> float:
     return objective.failure * (2.0 + min(1.0, max(0.0, -decay_rate_per_s) / 10.0))
 
 
-def make_sampler(kind: str, seed: int | None):
+def make_sampler(kind: str, seed: int | None) -> optuna.samplers.BaseSampler:
     import optuna
 
     if kind == "cmaes":
@@ -57,11 +63,12 @@ def make_sampler(kind: str, seed: int | None):
     return optuna.samplers.TPESampler(seed=seed)
 
 
-def suggest(trial, space: tuple[GainRange, ...]) -> dict:
+def suggest(trial: optuna.Trial, space: tuple[GainRange, ...]) -> dict:
     return {g.name: trial.suggest_float(g.name, g.low, g.high, log=g.log) for g in space}
 
 
-def open_study(name: str, storage: str, sampler: str = "tpe", seed: int | None = 0):
+def open_study(name: str, storage: str, sampler: str = "tpe",
+               seed: int | None = 0) -> optuna.Study:
     """Create or resume the study `name` in `storage` (an Optuna storage URL)."""
     import optuna
 
@@ -78,7 +85,7 @@ def training_configs(spec: TuningSpec, gains: dict) -> list[RunConfig]:
             for d in draws(spec.training)]
 
 
-def precheck(spec: TuningSpec, gains: dict, kappas: dict[str, float]):
+def precheck(spec: TuningSpec, gains: dict, kappas: dict[str, float]) -> Analysis | None:
     """The stability analysis of a candidate (None when the spec does not ask for it)."""
     from app.control.gains import GAIN_PRESETS, GainsError
     from app.research.stability import analyze
@@ -93,7 +100,8 @@ def precheck(spec: TuningSpec, gains: dict, kappas: dict[str, float]):
 PERIOD_S = 0.001  # the device's control period [s]
 
 
-def spec_objective(spec: TuningSpec, run_fn: Callable[[RunConfig], dict] | None = None):
+def spec_objective(spec: TuningSpec, run_fn: Callable[[RunConfig], dict] | None = None
+                   ) -> Callable[[optuna.Trial], float]:
     """The trial function of a tuning spec (see the module docstring)."""
     import optuna
 
@@ -108,7 +116,7 @@ def spec_objective(spec: TuningSpec, run_fn: Callable[[RunConfig], dict] | None 
         kappas = inertia_ratios(DeviceDescription.default(), spec.task.nominal,
                                 spec.task.nominal_file)
 
-    def objective(trial) -> float:
+    def objective(trial: optuna.Trial) -> float:
         gains = suggest(trial, spec.space)
         if kappas is not None:
             analysis = precheck(spec, gains, kappas)

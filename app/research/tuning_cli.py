@@ -2,13 +2,22 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from app.errors import InputError
 
+if TYPE_CHECKING:  # optuna is imported where it is used: `haptic-teleop` starts faster
+    import optuna
 
-def register(sub) -> None:
+    from app.research.progress import ProgressBar
+    from app.research.tuning import TuneJob
+    from app.research.tuning_file import TuningSpec
+
+
+def register(sub: argparse._SubParsersAction) -> None:
     from app.research.cli import _workers
 
     p = sub.add_parser("tune", help="tune a controller's gains with Optuna (resumable study)")
@@ -38,7 +47,7 @@ def check_storage(url: str) -> None:
                          f"{str(exc).splitlines()[0]})") from None
 
 
-def cmd_tune(args) -> int:
+def cmd_tune(args: argparse.Namespace) -> int:
     from app.research.progress import ProgressBar
     from app.research.tuning import TuneJob, open_study, run_job, split_trials
     from app.research.tuning_file import load_tuning
@@ -75,7 +84,7 @@ def cmd_tune(args) -> int:
     return 0
 
 
-def _run_here(spec, study, job, bar) -> None:
+def _run_here(spec: TuningSpec, study: optuna.Study, job: TuneJob, bar: ProgressBar) -> None:
     from app.research.tuning import make_sampler, spec_objective
 
     study.sampler = make_sampler(spec.sampler, job.seed + 1000 * len(study.trials))

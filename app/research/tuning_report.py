@@ -9,6 +9,7 @@ stops, and the stability analysis of each set.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from app.haptics.tracking import AXES
 from app.research.campaign_file import draw_config, draws
@@ -16,6 +17,12 @@ from app.research.runs import run
 from app.research.stats import mean_ci
 from app.research.tuning import MAE_SCALE, score
 from app.research.tuning_file import TuningSpec
+from app.research.workers import Executor
+
+if TYPE_CHECKING:  # optuna is imported where it is used: `haptic-teleop` starts faster
+    import optuna
+
+    from app.research.stability import Analysis
 
 COMPARED_PRESETS = ("simulation", "experiment")
 
@@ -37,7 +44,7 @@ def gain_sets(spec: TuningSpec, best: dict) -> dict[str, tuple[str, tuple]]:
     return sets
 
 
-def held_out_rows(spec: TuningSpec, best: dict, executor) -> dict[str, list[dict]]:
+def held_out_rows(spec: TuningSpec, best: dict, executor: Executor) -> dict[str, list[dict]]:
     sets = gain_sets(spec, best)
     configs, labels = [], {}
     for d in draws(spec.held_out):
@@ -45,13 +52,13 @@ def held_out_rows(spec: TuningSpec, best: dict, executor) -> dict[str, list[dict
             c = draw_config(spec.task, d, spec.controller, preset, overrides)
             configs.append(c)
             labels[c.key] = label
-    out = {label: [] for label in sets}
+    out: dict[str, list[dict]] = {label: [] for label in sets}
     for config, row in executor.map_unordered(run, configs):
         out[labels[config.key]].append(row)
     return out
 
 
-def stability_of(spec: TuningSpec, preset: str, overrides: tuple):
+def stability_of(spec: TuningSpec, preset: str, overrides: tuple) -> Analysis:
     from app.control.gains import GAIN_PRESETS
     from app.devices.description import DeviceDescription
     from app.research.stability import analyze, inertia_ratios
@@ -107,17 +114,17 @@ def paired_table(spec: TuningSpec, rows: dict[str, list[dict]]) -> list[str]:
                     "a preset that safe-stopped on every draw has no pairs.)"]
 
 
-def plot_history(path: Path, study) -> Path:
+def plot_history(path: Path, study: optuna.Study) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    done = [t for t in study.trials if t.value is not None]
+    done = [(t.number, t.value) for t in study.trials if t.value is not None]
     fig, ax = plt.subplots(figsize=(7, 4))
     if done:
-        xs = [t.number for t in done]
-        ys = [t.value for t in done]
+        xs = [n for n, _ in done]
+        ys = [v for _, v in done]
         best, b = [], float("inf")
         for y in ys:
             b = min(b, y)
@@ -136,7 +143,7 @@ def plot_history(path: Path, study) -> Path:
     return path
 
 
-def importances(study) -> dict[str, float]:
+def importances(study: optuna.Study) -> dict[str, float]:
     """Parameter importances (PED-ANOVA: no extra dependency); empty with too few trials."""
     import optuna
 
@@ -166,7 +173,7 @@ def plot_importance(path: Path, values: dict[str, float]) -> Path:
     return path
 
 
-def report_markdown(spec: TuningSpec, study, best: dict, comparison: list[str],
+def report_markdown(spec: TuningSpec, study: optuna.Study, best: dict, comparison: list[str],
                     imp: dict[str, float]) -> str:
     import optuna
 
@@ -205,7 +212,8 @@ def report_markdown(spec: TuningSpec, study, best: dict, comparison: list[str],
     return "\n".join(lines)
 
 
-def write_report(spec: TuningSpec, study, out: Path, executor) -> dict:
+def write_report(spec: TuningSpec, study: optuna.Study, out: Path,
+                 executor: Executor) -> dict:
     best = dict(study.best_params)
     (out / "best_gains.toml").write_text(best_gains_toml(spec, best, study.best_value,
                                                          len(study.trials)))

@@ -11,9 +11,13 @@ import multiprocessing
 import os
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, TypeVar
 
 from app.errors import InputError
+
+Item = TypeVar("Item")
+Result = TypeVar("Result")
 
 
 class Executor(ABC):
@@ -22,7 +26,8 @@ class Executor(ABC):
     workers: int
 
     @abstractmethod
-    def map_unordered(self, fn: Callable, items: Iterable) -> Iterator[tuple[object, object]]:
+    def map_unordered(self, fn: Callable[[Item], Result],
+                      items: Iterable[Item]) -> Iterator[tuple[Item, Result]]:
         ...
 
     def close(self) -> None:  # noqa: B027 - optional hook
@@ -31,12 +36,15 @@ class Executor(ABC):
     def __enter__(self) -> Executor:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
 def default_workers() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    """The CPUs this process may run on (Linux's affinity mask; elsewhere all of them)."""
+    if hasattr(os, "sched_getaffinity"):  # Linux only; macOS and Windows lack it
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
 
 
 class LocalPool(Executor):
@@ -49,23 +57,24 @@ class LocalPool(Executor):
         if self.workers < 1:
             raise InputError(f"--workers must be >= 1, got {self.workers}")
         self.spawn_single = spawn_single
-        self._pool = None
+        self._pool: ProcessPoolExecutor | None = None
 
-    def map_unordered(self, fn, items):
-        items = list(items)
-        if not items:
+    def map_unordered(self, fn: Callable[[Item], Result],
+                      items: Iterable[Item]) -> Iterator[tuple[Item, Result]]:
+        work = list(items)
+        if not work:
             return
         if self.workers == 1 and not self.spawn_single:  # the same code in this process
-            for item in items:
+            for item in work:
                 yield item, fn(item)
             return
         ctx = multiprocessing.get_context("spawn")
-        self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx)
+        pool = self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx)
         try:
-            pending = {}
-            queue = iter(items)
+            pending: dict[Future[Result], Item] = {}
+            queue = iter(work)
             for item in queue:  # keep a bounded backlog so an interrupt loses little
-                pending[self._pool.submit(fn, item)] = item
+                pending[pool.submit(fn, item)] = item
                 if len(pending) >= 2 * self.workers:
                     break
             while pending:
@@ -75,7 +84,7 @@ class LocalPool(Executor):
                     yield item, fut.result()
                     nxt = next(queue, None)
                     if nxt is not None:
-                        pending[self._pool.submit(fn, nxt)] = nxt
+                        pending[pool.submit(fn, nxt)] = nxt
         except BaseException:
             # Interrupted: do not wait for the runs in flight (they are not stored).
             self.close(wait=False)
@@ -102,25 +111,28 @@ class RayPool(Executor):
         self._ray = ray
         self._started = False
         if not ray.is_initialized():
-            kwargs = {"include_dashboard": False, "log_to_driver": False}
+            def init(**where: Any) -> None:  # quietly: no dashboard, no workers' logs here
+                ray.init(**where, include_dashboard=False, log_to_driver=False)
+
             if address == "auto":
                 try:
-                    ray.init(address="auto", **kwargs)
+                    init(address="auto")
                 except ConnectionError:
-                    ray.init(num_cpus=num_cpus, **kwargs)
+                    init(num_cpus=num_cpus)
             else:
                 try:
-                    ray.init(address=address, **kwargs)
+                    init(address=address)
                 except ConnectionError as exc:
                     raise InputError(f"--ray {address}: cannot join the Ray cluster ({exc})") \
                         from None
             self._started = True
         self.workers = int(ray.cluster_resources().get("CPU", 1))
 
-    def map_unordered(self, fn, items):
+    def map_unordered(self, fn: Callable[[Item], Result],
+                      items: Iterable[Item]) -> Iterator[tuple[Item, Result]]:
         ray = self._ray
         remote = ray.remote(num_cpus=1)(fn)
-        pending = {}
+        pending: dict[Any, Item] = {}  # ray.ObjectRef -> its item
         queue = iter(list(items))
         for item in queue:
             pending[remote.remote(item)] = item
