@@ -94,6 +94,9 @@ BUS_THREAD_NICE = -10  # the bus thread's priority, where allowed (it waits for 
 class HardwareDevice(HapticDevice):
     """The real device on `actuators_port` and `ft_port`; open, checked and configured here."""
 
+    bus: MightyZapBus     # both open once the constructor returns
+    sensor: RftSensor
+
     def __init__(self, desc: DeviceDescription, actuators_port: str, ft_port: str,
                  config: HardwareConfig | None = None,
                  calibration: Sequence[LegCalibration] | None = None) -> None:
@@ -137,8 +140,7 @@ class HardwareDevice(HapticDevice):
         self._empty_polls = 0  # reads without a frame since the last one
         self._wrench = WrenchReading(np.zeros(6))
         self.forced_off_after_fault = False
-        self.bus: MightyZapBus | None = None
-        self.sensor: RftSensor | None = None
+        self._opened: list[MightyZapBus | RftSensor] = []  # closed by a failed open, close()
         try:
             self._open(actuators_port, ft_port)
         except DriverInputError as exc:
@@ -159,7 +161,9 @@ class HardwareDevice(HapticDevice):
                                 timeout_s=max(self.bus_timeout_s, OPEN_TIMEOUT_S),
                                 retries=max(cfg.bus_retries, 2), echo=cfg.echo,
                                 profile=cfg.profile)
+        self._opened.append(self.bus)
         self.sensor = RftSensor(ft_port, cfg.sensor_baud, timeout_s=OPEN_TIMEOUT_S)
+        self._opened.append(self.sensor)
         for device_id in self.ids:
             status = self.bus.ping(device_id)
             if status.overload or status.voltage_error:
@@ -259,16 +263,21 @@ class HardwareDevice(HapticDevice):
                     raise DeviceError(f"actuators did not reach the reset pose within "
                                       f"{self.config.reset_timeout_s:g} s: {why}")
                 time.sleep(0.002)
-            counts = self._measured_counts
-            ok = all(abs(c - g) <= tol for c, g in zip(counts, goals.values()))
+            counts = self._measured_counts  # set with every bus cycle counted
+            ok = counts is not None and all(abs(c - g) <= tol
+                                            for c, g in zip(counts, goals.values()))
             reached = reached + 1 if ok else 0
         self._await_first_data(time.monotonic())
         self._armed = True
         with self._lock:
-            self.legs.reset(self._measured, pose)
-            self._ticks, self.missed_deadlines, self._late_streak = 0, 0, 0
-            self._bus_cycles = 0
-            self._last_step = time.monotonic()
+            measured = self._measured  # never None here: each bus cycle counted measured
+            if measured is not None:
+                self.legs.reset(measured, pose)
+                self._ticks, self.missed_deadlines, self._late_streak = 0, 0, 0
+                self._bus_cycles = 0
+                self._last_step = time.monotonic()
+        if measured is None:
+            raise self._failed("no leg lengths measured at the reset pose")
         self._t0 = self._deadline = time.perf_counter()
 
     def _await_first_data(self, since: float) -> None:
@@ -367,9 +376,8 @@ class HardwareDevice(HapticDevice):
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join(timeout=2.0)
-        if self.bus is not None:
-            with contextlib.suppress(DriverError):  # a vanished port
-                self.bus.write_register(ir.BROADCAST_ID, ir.FORCE_ON_OFF, 0)
+        with contextlib.suppress(DriverError):  # a vanished port
+            self.bus.write_register(ir.BROADCAST_ID, ir.FORCE_ON_OFF, 0)
         self._close_ports()
 
     # -- internals -----------------------------------------------------------------------
@@ -472,7 +480,6 @@ class HardwareDevice(HapticDevice):
         return {i: mz.current_for_force_ma(f) for i, f in zip(self.ids, force_n.tolist())}
 
     def _close_ports(self) -> None:
-        for port in (self.sensor, self.bus):
-            if port is not None:
-                with contextlib.suppress(DriverError):
-                    port.close()
+        for port in reversed(self._opened):  # the sensor first, as opened last
+            with contextlib.suppress(DriverError):
+                port.close()
