@@ -15,10 +15,17 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from drivers.bus_timing import BACK_TO_BACK, MANUAL_PROFILE, CycleSpec, cycle_timing  # noqa: E402
+from drivers.bus_timing import (  # noqa: E402
+    BACK_TO_BACK,
+    MANUAL_PROFILE,
+    BusProfile,
+    CycleSpec,
+    cycle_timing,
+)
 
 
-def bus_cycle_ms(baud: int, profile=MANUAL_PROFILE, goal_current: bool = False) -> float:
+def bus_cycle_ms(baud: int, profile: BusProfile = MANUAL_PROFILE,
+                 goal_current: bool = False) -> float:
     """Milliseconds per control cycle at `baud` on the actuator bus."""
     spec = CycleSpec(write_goal_current=goal_current, profile=profile)
     return cycle_timing(baud, spec=spec).cycle_s * 1e3

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from bench.timing import median_us
 
 from app.devices.description import DeviceDescription
+from bench.timing import median_us
 from sim.mujoco_device import MujocoDevice
 
 _POSE = np.array([0.01, -0.005, 0.27, 0.05, -0.03, 0.1])

@@ -27,7 +27,6 @@ import time
 from pathlib import Path
 
 import mujoco
-from bench.timing import median_us
 
 from app.control.faults import FAULT_PRESETS
 from app.devices.description import DeviceDescription
@@ -35,6 +34,7 @@ from app.devices.simulated import SimulatedDevice
 from app.haptics.build import HapticConfig, build_loop
 from app.haptics.operators import VirtualHand
 from app.reproduce.table9 import Table9Settings, operator
+from bench.timing import median_us
 
 ROOT = Path(__file__).resolve().parents[1]
 # The pure-Python tick of `run_tracking` (commit a20570e) cost this many mj_steps of the

@@ -16,6 +16,7 @@ from __future__ import annotations
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from functools import cache
 from pathlib import Path
 
@@ -62,7 +63,7 @@ def _measure(browser: bool) -> tuple[float, float]:
         app.close()
 
 
-def _per_call_ms(fn, n: int) -> float:
+def _per_call_ms(fn: Callable[[], object], n: int) -> float:
     fn()
     t0 = time.perf_counter()
     for _ in range(n):

@@ -19,11 +19,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.teleop.feedback import FeedbackRenderer  # noqa: E402
 from bench.timing import median_us  # noqa: E402
+from sim.world import WorldSpec  # noqa: E402
 from sim.world_file import load_world  # noqa: E402
 from sim.world_sim import WorldSim  # noqa: E402
 
 
-def _route_poses(spec, n=40):
+def _route_poses(spec: WorldSpec, n: int = 40) -> list[tuple[float, float, float]]:
+    """About `n` poses (x, y [m], yaw [rad]) along the world's route, facing along it."""
     import math
 
     pts = [spec.start_pose[:2], *spec.route()]
