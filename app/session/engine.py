@@ -43,7 +43,8 @@ from app.teleop.mission import Mission
 from sim.world import WorldSpec
 from sim.world_sim import WorldSim, WorldSimConfig
 
-if TYPE_CHECKING:   # only a type here; the lidar is the world's
+if TYPE_CHECKING:   # only types here (app.session.scenario imports this module)
+    from app.session.scenario import Scenario
     from sim.lidar import LaserScan
 
 
@@ -90,7 +91,7 @@ class SessionEngine:
         self.world_ticks = max(1, int(round(world_period / device.period)))
         self.events: list[str] = []
         self.gains_preset = "simulation"
-        self.scenario: object | None = None  # the Scenario it was built from, when it was
+        self.scenario: Scenario | None = None  # the one it was built from, when it was
         self.on_tick: Callable[[SessionEngine], None] | None = None
         self.reset()
 

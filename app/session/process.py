@@ -398,7 +398,7 @@ class EngineProcess:
         if isinstance(first, tuple) and first[0] == "error":
             self._close()
             raise InputError(first[1])
-        self.current = first
+        self.current: tuple[Snapshot, dict[str, Any]] = first
         self._reading = True
 
     def send(self, command: Command) -> None:
