@@ -15,6 +15,7 @@ import contextlib
 import signal
 import threading
 from collections.abc import Iterator
+from types import FrameType
 
 from app.errors import Interrupted
 
@@ -27,7 +28,7 @@ class InterruptFlag:
     def __init__(self) -> None:
         self.signum: int | None = None
 
-    def _note(self, signum: int, frame) -> None:
+    def _note(self, signum: int, frame: FrameType | None) -> None:
         if self.signum is None:
             self.signum = signum
 
