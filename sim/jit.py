@@ -19,4 +19,5 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 def kernel(fn: F) -> F:
     """Compile `fn` in nopython mode, cached on disk, Python float semantics."""
-    return njit(cache=True, nogil=True, error_model="numpy")(fn)  # type: ignore[return-value]
+    compile_kernel = njit(cache=True, nogil=True, error_model="numpy")
+    return compile_kernel(fn)  # type: ignore[return-value]  # a Dispatcher, called as fn is
