@@ -30,3 +30,12 @@ def test_json_mode_keeps_every_other_output_off_stdout(monkeypatch, capfd):
     out, err = capfd.readouterr()
     assert json.loads(out) == {"noisy_s": 1.5}
     assert "a server banner" in err and "child output" in err
+
+
+def test_every_benchmark_module_loads_and_names_callables():
+    # a renamed import in one bench_*.py (GAIN_PRESETS -> FAULT_PRESETS) broke all of run.py
+    found = _module().discover()
+    modules = sorted(RUN.parent.glob("bench_*.py"))
+    assert len(found) >= len(modules)
+    assert all(callable(fn) for fn in found.values())
+    assert all(name == name.strip() and " " not in name for name in found)
