@@ -10,13 +10,17 @@ length) and finishes when it ends or is interrupted:
   never came is null), safety outcome, and the wall-clock figures
   realtime_factor and wall_time_s (the only ones that differ between runs of
   the same scenario and seed);
-- timeseries.csv (`app.recording.timeseries.COLUMNS`) and operator.npz (for replay);
+- timeseries.csv (`app.recording.timeseries.COLUMNS`, the UI recording's format too) and
+  operator.npz (for replay);
 - teleop.png (handle x/y and contact force over time, like the thesis's
   Figure 24) and path.png (the robot's path on the map);
 - session.viser, a recording that plays back in the browser
   (`haptic-teleop playback DIR`; subsampled for long runs, see
   `app.recording.viser_file`);
 - session.mcap with `record_mcap` (`app.recording.mcap_file`), for Foxglove.
+
+`run_scenario` returns a `RunResult`: the metrics, the files, the (closed) device
+and the run's safety events, so that callers need not reach into the engine.
 """
 
 from __future__ import annotations
