@@ -30,7 +30,7 @@ from app.devices.description import DeviceDescription
 from app.devices.hardware import HardwareConfig, HardwareDevice, nominal_calibration
 from app.errors import DeviceError
 from drivers.calibration import LegCalibration
-from drivers.emulators.hardware import EmulatedHardware
+from drivers.emulators.hardware import EmulatedHardware, RunningEmulators
 from drivers.emulators.process import EmulatorError, EmulatorProcess
 
 EMULATOR_CHECK_TICKS = 10  # check the emulator process every 10 periods (10 ms)
@@ -48,20 +48,24 @@ class EmulatedHardwareDevice(HardwareDevice):
         config = config or HardwareConfig()
         legs = tuple(calibration or nominal_calibration(desc))
         ids = [c.device_id for c in legs]
-        bus = dict(bus_baud=config.bus_baud, sensor_baud=config.sensor_baud,
-                   echo=config.echo == "on", min_gap_s=min_gap_s)
+        echo = config.echo == "on"
+        self.hardware: RunningEmulators
         if multiprocessing.current_process().daemon:
             # A daemon process (the UI's engine process) may not start children:
             # the emulators run as threads here, sharing this process's GIL.
-            self.hardware = EmulatedHardware(MujocoPlant(desc, seed=seed), ids, legs,
-                                             **bus).start()
+            self.hardware = EmulatedHardware(
+                MujocoPlant(desc, seed=seed), ids, legs, bus_baud=config.bus_baud,
+                sensor_baud=config.sensor_baud, echo=echo, min_gap_s=min_gap_s).start()
         else:
-            self.hardware = EmulatorProcess(
-                functools.partial(MujocoPlant, desc, seed=seed), ids, legs, **bus)
+            process = EmulatorProcess(
+                functools.partial(MujocoPlant, desc, seed=seed), ids, legs,
+                bus_baud=config.bus_baud, sensor_baud=config.sensor_baud, echo=echo,
+                min_gap_s=min_gap_s)
             try:
-                self.hardware.start()
+                process.start()
             except EmulatorError as exc:
                 raise DeviceError(f"emulated hardware: {exc}") from None
+            self.hardware = process
         self._emulator_check = 0
         try:
             super().__init__(desc, self.hardware.actuator_port, self.hardware.sensor_port,

@@ -17,12 +17,17 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from app.devices.description import DeviceDescription
 from app.devices.haptic_device import DEFAULT_PERIOD_S, PERIOD_SIM_ONLY, HapticDevice
 from app.errors import InputError
 from drivers.bus_defaults import ACTUATOR_BAUD
 from drivers.mightyzap import ECHO_MODES
+
+if TYPE_CHECKING:  # imported where used: the simulated device needs neither
+    from app.devices.hardware_config import HardwareConfig
+    from drivers.calibration import LegCalibration
 
 DEVICE_KINDS = ("sim", "real", "emulated")
 DEFAULT_BAUD = ACTUATOR_BAUD  # the name app.session.build imports
@@ -31,7 +36,7 @@ DEFAULT_BAUD = ACTUATOR_BAUD  # the name app.session.build imports
 def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,
                 period: float | None = None, actuators_port: str | None = None,
                 ft_port: str | None = None,
-                baud: int = DEFAULT_BAUD, calibration: str | Path | None = None,
+                baud: int = ACTUATOR_BAUD, calibration: str | Path | None = None,
                 echo: str = "auto", write_gap_ms: float | None = None,
                 read_gap_ms: float | None = None, turnaround_ms: float | None = None
                 ) -> HapticDevice:
@@ -62,9 +67,9 @@ def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,
     return HardwareDevice(desc, actuators_port, ft_port, config, legs)
 
 
-def hardware_config(baud: int = DEFAULT_BAUD, echo: str = "auto",
+def hardware_config(baud: int = ACTUATOR_BAUD, echo: str = "auto",
                     write_gap_ms: float | None = None, read_gap_ms: float | None = None,
-                    turnaround_ms: float | None = None):
+                    turnaround_ms: float | None = None) -> HardwareConfig:
     """A `HardwareConfig` from user-facing bus settings (gaps in ms; None = default)."""
     from app.devices.hardware_config import HardwareConfig
 
@@ -75,11 +80,19 @@ def hardware_config(baud: int = DEFAULT_BAUD, echo: str = "auto",
     for key, value in given.items():
         if value is not None and not 0.0 <= value <= 1000.0:
             raise InputError(f"{key[:-2]}_ms {value:g}: must be in 0..1000 ms")
+    d = HardwareConfig()
+
+    def seconds(ms: float | None, default_s: float) -> float:
+        return default_s if ms is None else ms / 1e3
+
     return HardwareConfig(bus_baud=baud, echo=echo,
-                          **{k: v / 1e3 for k, v in given.items() if v is not None})
+                          write_gap_s=seconds(write_gap_ms, d.write_gap_s),
+                          read_gap_s=seconds(read_gap_ms, d.read_gap_s),
+                          turnaround_s=seconds(turnaround_ms, d.turnaround_s))
 
 
-def _calibration(path: str | Path | None, desc: DeviceDescription):
+def _calibration(path: str | Path | None, desc: DeviceDescription
+                 ) -> tuple[LegCalibration, ...] | None:
     if path is None:
         return None
     from app.devices.hardware_calibration import read_calibration
@@ -107,8 +120,8 @@ def add_device_options(parser: argparse.ArgumentParser) -> None:
                         "emulated: the hardware stack against built-in emulators")
     g.add_argument("--actuators", metavar="PORT", help="MightyZap RS-485 port (--device real)")
     g.add_argument("--ft", metavar="PORT", help="RFT80 F/T sensor port (--device real)")
-    g.add_argument("--baud", type=int, default=DEFAULT_BAUD,
-                   help=f"actuator bus baud rate (default {DEFAULT_BAUD})")
+    g.add_argument("--baud", type=int, default=ACTUATOR_BAUD,
+                   help=f"actuator bus baud rate (default {ACTUATOR_BAUD})")
     g.add_argument("--calibration", metavar="FILE",
                    help="actuator calibration TOML from `hw calibrate` (default: nominal map)")
     g.add_argument("--period", type=float, metavar="S",

@@ -49,6 +49,7 @@ import signal
 import sys
 import threading
 import time
+from typing import Any
 
 from app.devices.cli import add_device_file_option, load_description
 from app.devices.factory import add_bus_options, hardware_config
@@ -167,10 +168,11 @@ def _scan(args) -> int:
     try:
         rows = []
         for device_id in bus.scan(args.ids):
-            status = bus.status(device_id)
+            status = bus.status(device_id)  # known: the scan heard its reply
             rows.append({"id": device_id, "position": bus.present_position(device_id),
                          "voltage": bus.present_voltage(device_id),
-                         "overload": status.overload, "voltage_error": status.voltage_error})
+                         "overload": status is not None and status.overload,
+                         "voltage_error": status is not None and status.voltage_error})
     except DriverError as exc:
         return _device_failure(exc)
     finally:
@@ -204,7 +206,7 @@ def _sensor(args) -> int:
                 "firmware": sensor.read_firmware_version(),
                 "baud": sensor.read_baud().current_bps, "filter_hz": sensor.read_filter(),
                 "rate_hz": sensor.read_output_rate()}
-        readings = []
+        readings: list[dict[str, list[Any]]] = []
         for _ in range(args.samples):
             sample = sensor.read_once()
             readings.append({"wrench": [round(float(v), 4) for v in sample.wrench],

@@ -274,8 +274,8 @@ def _timing(checks, figures, bus: MightyZapBus, present: list[int],
             break
         shortest = gap_ms
     bus.profile = safe
-    suggested = BusProfile(*(2 * [max(1.0, 2 * (shortest or 0.0)) / 1e3]),
-                           round(max(turnaround, 0.0005), 4))
+    gap_s = max(1.0, 2 * (shortest or 0.0)) / 1e3  # twice the shortest lossless, >= 1 ms
+    suggested = BusProfile(gap_s, gap_s, round(max(turnaround, 0.0005), 4))
     rate = _rate(bus.port.baud, len(present), configured)
     rate_suggested = _rate(bus.port.baud, len(present), suggested)
     figures.update(round_trip_ms=round(rtt * 1e3, 2), turnaround_ms=round(turnaround * 1e3, 2),

@@ -9,7 +9,7 @@ emulated hardware backend.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -18,6 +18,32 @@ from drivers.calibration import LegCalibration
 from drivers.emulators.mightyzap_bus import MightyZapBusEmulator
 from drivers.emulators.plant import LockedPlant, Plant, PlantClock, handle_plant
 from drivers.emulators.rft80 import Rft80Emulator
+
+
+class RunningEmulators(Protocol):
+    """Running emulators as their user sees them, in this process (`EmulatedHardware`) or in
+    their own (`drivers.emulators.process.EmulatorProcess`)."""
+
+    @property
+    def actuator_port(self) -> str:
+        """The MightyZap bus's pty path."""
+
+    @property
+    def sensor_port(self) -> str:
+        """The RFT80's pty path."""
+
+    @property
+    def error(self) -> BaseException | str | None:
+        """Why the emulators stopped serving (the exception or its text); None while they do."""
+
+    def apply_handle_wrench(self, wrench_world: np.ndarray) -> None:
+        """A simulated hand on the handle [N, N m], base frame (a `HandlePlant` only)."""
+
+    def true_pose(self) -> np.ndarray:
+        """The platform's true pose [m, rad] (a `HandlePlant` only)."""
+
+    def stop(self) -> None:
+        """Stop every emulator (idempotent)."""
 
 
 class EmulatedHardware:
