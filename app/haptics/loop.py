@@ -176,7 +176,7 @@ class HapticLoop:
         return self.ls[core.LS_POSE:core.LS_POSE + 6].copy()
 
     # -- start ------------------------------------------------------------------
-    def reset(self, pose=None) -> None:
+    def reset(self, pose: np.ndarray | None = None) -> None:
         """Rest at `pose` (default home), hold it while the observers settle, tare, t = 0.
 
         The tare needs the handle untouched, so the operator waits until it is done.
@@ -221,7 +221,8 @@ class HapticLoop:
         self.ticks += 1
         return sample
 
-    def _tick(self, feedback_base=None, hold_at=None) -> HapticSample:
+    def _tick(self, feedback_base: np.ndarray | None = None,
+              hold_at: np.ndarray | None = None) -> HapticSample:
         t, dt, safety = self.t, self.dt, self.safety
         buf = np.empty(core.N_SAMPLE)
         wrench, overload, read_ok = _ZERO6, False, True
@@ -269,7 +270,7 @@ class HapticLoop:
         self.last = sample
         return sample
 
-    def _reference_mode(self, t: float, hold_at) -> int:
+    def _reference_mode(self, t: float, hold_at: np.ndarray | None) -> int:
         if hold_at is not None:
             self._ref_in[:6] = hold_at
             return core.HOLD

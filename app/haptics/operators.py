@@ -82,7 +82,10 @@ class HandConfig:
         return k / (k + admittance_stiffness)
 
 
-def spring_damper(config: HandConfig, target_offset, handle_offset, handle_velocity) -> np.ndarray:
+def spring_damper(config: HandConfig, target_offset: np.ndarray, handle_offset: np.ndarray,
+                  handle_velocity: np.ndarray) -> np.ndarray:
+    """The hand's wrench (6,): a spring-damper from the handle to `target_offset`, its
+    force's norm capped at `config.max_force`."""
     k, d = config.gains
     w = k * (np.asarray(target_offset) - handle_offset) - d * handle_velocity
     norm = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
@@ -148,7 +151,7 @@ class LiveHand:
     def holding(self) -> bool:
         return self._to is not None
 
-    def set_target(self, offset) -> None:
+    def set_target(self, offset: np.ndarray) -> None:
         """Grab (or move) the handle towards `offset` (6,) from home [m, rad]."""
         with self._lock:
             self._from = (self._current(self._now, self._to) if self._to is not None

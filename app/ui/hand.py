@@ -25,6 +25,7 @@ from collections.abc import Callable
 import numpy as np
 import viser
 
+from app.recording.snapshot import Snapshot
 from app.scene.view import SceneView
 from app.session.commands import Command, ReleaseHand, SetHandTarget
 from app.ui.control_lock import WidgetGate
@@ -34,7 +35,7 @@ MAX_TARGET_M = 0.03       # clamp of the target offset per axis [m]
 GIZMO_SCALE_M = 0.12
 
 
-def target_from_drag(displacement) -> tuple[float, float]:
+def target_from_drag(displacement: np.ndarray) -> tuple[float, float]:
     """Hand target offset (x, y) [m] for a gizmo displacement (x, y, ...) [m]."""
     d = np.clip(np.asarray(displacement[:2], float) * HAND_GAIN, -MAX_TARGET_M, MAX_TARGET_M)
     return float(d[0]), float(d[1])
@@ -113,7 +114,7 @@ class HandInput:
         self.gate.show(self.push, False)
         self.send(ReleaseHand())
 
-    def update(self, snap) -> None:
+    def update(self, snap: Snapshot) -> None:
         """The gizmo rides on the handle tip while nobody drags it."""
         if self.dragging is None:
             self.gizmo.position = self.scene.handle_top(np.asarray(snap.pose, float))

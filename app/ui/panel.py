@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import viser
 
@@ -38,6 +38,7 @@ from app.session.commands import (
 from sim.world_file import shipped_worlds
 
 if TYPE_CHECKING:   # the app builds the panel
+    from app.recording.snapshot import Snapshot
     from app.ui.app import UiApp
 
 CONTROLLER_KEYS = {v: k for k, v in DISPLAY_NAMES.items()}
@@ -55,13 +56,13 @@ def check_scenario_path(text: str) -> Path:
     return path
 
 
-def faulty_text(snap) -> str:
+def faulty_text(snap: Snapshot) -> str:
     legs = [str(i + 1) for i, f in enumerate(snap.faulty) if f]
     return (f"**Faulty legs:** {', '.join(legs)} ({snap.faults_name})" if legs
             else "**Faulty legs:** none")
 
 
-def status_text(snap, timing: dict, engine_down: str | None = None) -> str:
+def status_text(snap: Snapshot, timing: dict[str, Any], engine_down: str | None = None) -> str:
     """The status lines: state, loop timing and priority, robot, mission (markdown).
 
     engine_down: why the engine process is not running (None while it runs).
@@ -87,7 +88,7 @@ def status_text(snap, timing: dict, engine_down: str | None = None) -> str:
             f" · clearance {snap.clearance:.2f} m (min {min_c})" + _control_line(snap))
 
 
-def _control_line(snap) -> str:
+def _control_line(snap: Snapshot) -> str:
     """The inner loop's figures so far (docs/metrics.md), when the engine has them."""
     c = snap.control_metrics
     if not c:
@@ -240,13 +241,13 @@ class Panel:
         """The value the controller set (never a refused change still on its way back)."""
         return self.app.gate.value(handle)
 
-    def _restart(self, event) -> None:
+    def _restart(self, event: viser.GuiEvent) -> None:
         if self.app.lock.allowed(event.client_id):
             self.app.restart_engine(event.client)
         else:
             self.app.refuse(event.client)
 
-    def _run_scenario(self, event) -> None:
+    def _run_scenario(self, event: viser.GuiEvent) -> None:
         """Validated here, in the UI process: a bad file never reaches the engine."""
         from app.session.scenario_check import check_scenario
 
@@ -264,7 +265,7 @@ class Panel:
         self.app.send(LoadScenario(str(path.resolve())))
         self.app.send(Start())
 
-    def _toggle_record(self, event) -> None:
+    def _toggle_record(self, event: viser.GuiEvent) -> None:
         if not self.app.lock.allowed(event.client_id):
             self.app.refuse(event.client)
             return
@@ -278,7 +279,7 @@ class Panel:
             self.record.label = "Stop recording"
             self.get_viser.disabled = self.get_csv.disabled = self.get_mcap.disabled = True
 
-    def update(self, snap, timing: dict, engine_down: str | None) -> None:
+    def update(self, snap: Snapshot, timing: dict[str, Any], engine_down: str | None) -> None:
         self.status.content = status_text(snap, timing, engine_down)
         if self.restart.visible != (engine_down is not None):
             self.restart.visible = engine_down is not None
