@@ -73,7 +73,7 @@ def _compare(a: float, b: float, tol: float = 0.02) -> str:
 def claims(controllers: dict[str, dict]) -> list[str]:
     """What the numbers say about the thesis's chattering, reaching and peaking claims."""
     out = []
-    def ok(name):
+    def ok(name: str) -> bool:
         return name in controllers and controllers[name]["chattering_n_per_s"] is not None
     nrl = "Proposed FTC"
     others = [n for n in ("FTC-NFTSMC2-QPRL", "FTC-NFTSMC2-DPRL") if ok(n)]

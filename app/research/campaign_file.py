@@ -34,8 +34,10 @@ every controller meets the same faults (paired comparisons).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, TypeAlias
 
 import numpy as np
 
@@ -56,6 +58,10 @@ class Range:
 
     def at(self, u: float) -> float:
         return self.low + u * (self.high - self.low)
+
+
+# A plant factor's levels: a grid's values (numbers, or true/false) or a continuous range.
+Levels: TypeAlias = "tuple[float, ...] | tuple[bool, ...] | Range"
 
 
 @dataclass(frozen=True)
@@ -89,7 +95,7 @@ class DrawPlan:
     """What varies between draws (faults, plant, seed) and how it is sampled."""
 
     faults: tuple[str, ...] | FaultDraws
-    plant: dict            # name -> tuple of levels or Range
+    plant: dict[str, Levels]   # factor name (PLANT_FACTORS) -> its levels
     seeds: tuple[int, ...]
     method: str = "grid"
     count: int = 1
@@ -114,7 +120,7 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     return parse_campaign(load_toml(path), path.parent)
 
 
-def _levels(t: Table, key: str, default, kind: str):
+def _levels(t: Table, key: str, default: float | bool, kind: str) -> Levels:
     if key not in t:
         return (default,)
     value = t.raw(key)
@@ -225,7 +231,7 @@ def parse_campaign(doc: Table, base: Path = Path(".")) -> CampaignSpec:
 
 
 def parse_draw_factors(f: Table, base: Path
-                       ) -> tuple[tuple[str, ...] | FaultDraws, dict, tuple[int, ...]]:
+                       ) -> tuple[tuple[str, ...] | FaultDraws, dict[str, Levels], tuple[int, ...]]:
     """(faults, plant, seeds) from a table with faults | fault_draws, plant, seeds."""
     from app.control.faults import FAULT_PRESETS
 
@@ -259,7 +265,8 @@ def parse_draw_factors(f: Table, base: Path
     return faults, plant, tuple(seeds)
 
 
-def parse_sampling(s: Table, faults, plant: dict, seeds: tuple[int, ...]) -> DrawPlan:
+def parse_sampling(s: Table, faults: tuple[str, ...] | FaultDraws, plant: dict[str, Levels],
+                   seeds: tuple[int, ...]) -> DrawPlan:
     """method, count, seed of `s` (checked against the factors) into a `DrawPlan`."""
     method = s.string("method", "grid", choices=SAMPLING)
     count = s.integer("count", 1, min=1)
@@ -283,12 +290,13 @@ def _unit_samples(method: str, count: int, dims: int, rng: np.random.Generator) 
     return (strata + rng.random((count, dims))) / count
 
 
-def _round(x) -> float:
+def _round(x: float) -> float:
     """Plain float, 6 decimals: the value a draw's key hashes (same in every process)."""
     return round(float(x), 6)
 
 
-def _pick(levels, u: float):
+def _pick(levels: Sequence[Any] | Range, u: float) -> Any:
+    """The level at u in [0, 1): a range's value there, or the level of u's stratum."""
     if isinstance(levels, Range):
         return levels.at(u)
     return levels[min(int(u * len(levels)), len(levels) - 1)]
@@ -298,16 +306,19 @@ def draws(spec: DrawPlan) -> list[dict]:
     """The sampled draws: each a dict of faults, plant factors and seed."""
     plant_names = list(spec.plant)
     if spec.method == "grid":
-        # parse_sampling refuses fault_draws with grid sampling: the faults are names here
+        # parse_sampling refuses fault_draws and ranges with grid sampling: levels only here
         assert not isinstance(spec.faults, FaultDraws)
+        grid: list[tuple[float, ...] | tuple[bool, ...]] = []
+        for k in plant_names:
+            factor = spec.plant[k]
+            assert not isinstance(factor, Range)
+            grid.append(factor)
         out = []
-        for faults, *levels, seed in itertools.product(
-                spec.faults, *(spec.plant[k] for k in plant_names), spec.seeds):
-            out.append({"faults": faults, **dict(zip(plant_names, levels)), "seed": seed})
+        for faults, *values, seed in itertools.product(spec.faults, *grid, spec.seeds):
+            out.append({"faults": faults, **dict(zip(plant_names, values)), "seed": seed})
         return out
     rng = np.random.default_rng(spec.seed)
-    fd = spec.faults if isinstance(spec.faults, FaultDraws) else None
-    dims = len(plant_names) + 1 + (14 if fd else 1)
+    dims = len(plant_names) + 1 + (14 if isinstance(spec.faults, FaultDraws) else 1)
     u = _unit_samples(spec.method, spec.count, dims, rng)
     out = []
     for row in u:
@@ -315,7 +326,8 @@ def draws(spec: DrawPlan) -> list[dict]:
         d = {k: v if isinstance(v, bool) else _round(v) for k, v in d.items()}
         d["seed"] = int(_pick(spec.seeds, row[len(plant_names)]))
         r = row[len(plant_names) + 1:]
-        if fd:
+        if isinstance(spec.faults, FaultDraws):
+            fd = spec.faults
             n = fd.legs[0] + min(int(r[0] * (fd.legs[1] - fd.legs[0] + 1)),
                                  fd.legs[1] - fd.legs[0])
             legs = tuple(sorted(int(x) + 1 for x in rng.permutation(6)[:n]))

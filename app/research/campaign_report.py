@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from app.research.runs import METRIC_NAMES
-from app.research.stats import mean_ci, wilson
+from app.research.stats import MeanCI, mean_ci, wilson
 
 DRAW_COLUMNS = ("faults", "payload_pct", "com_offset_mm", "leg_noise_counts", "disturbance",
                 "seed", "preset", "overrides")
@@ -31,7 +31,7 @@ def _draw_key(r: dict) -> tuple:
     return tuple(r[c] for c in DRAW_COLUMNS)
 
 
-def paired(rows: list[dict], reference: str, other: str, metric: str):
+def paired(rows: list[dict], reference: str, other: str, metric: str) -> MeanCI:
     """CI of metric(reference) - metric(other) over the draws both finished."""
     ref = {_draw_key(r): r[metric] for r in rows if r["controller"] == reference
            and r["outcome"] == "ok"}
