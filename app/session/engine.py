@@ -80,12 +80,12 @@ class SessionEngine:
         self.device, self.desc, self.world_spec = device, desc, world
         self.haptic = haptic or HapticConfig()
         self.mapping = mapping or HandleMapping()
-        self.feedback = FeedbackRenderer(feedback or FeedbackConfig())
+        self.feedback = FeedbackRenderer(feedback or FeedbackConfig(), self.mapping.robot)
         self.feedback_gain = feedback_gain
         self.live_hand = LiveHand()
         self.operator = operator
         self.seed = seed
-        self.world = WorldSim(world, seed=seed, config=WorldSimConfig())
+        self.world = WorldSim(world, seed=seed, config=WorldSimConfig(robot=self.mapping.robot))
         self.loop = build_loop(device, desc, self.haptic, operator=self._hand())
         self.mission = Mission.for_world(world, self.feedback.config.influence_distance_m)
         self.world_ticks = max(1, int(round(world_period / device.period)))
