@@ -35,7 +35,7 @@ from drivers import ir_protocol as ir
 from drivers import mightyzap_model as mz
 from drivers.bus_defaults import ACTUATOR_BAUD, ACTUATOR_IDS
 from drivers.calibration import LegCalibration
-from drivers.emulators.plant import Plant
+from drivers.emulators.plant import THESIS_MAX_LENGTH_M, THESIS_MIN_LENGTH_M, Plant
 from drivers.emulators.pty_link import PtyEmulator
 from drivers.errors import DriverProtocolError
 
@@ -168,7 +168,8 @@ class MightyZapBusEmulator(PtyEmulator):
     def __init__(self, plant: Plant, ids: Sequence[int] = ACTUATOR_IDS,
                  truths: Sequence[LegCalibration] | None = None, baud: int = ACTUATOR_BAUD,
                  feedback_mode: int = ir.FEEDBACK_LOAD_ONLY, wire_time: bool = False,
-                 min_length_m: float = 0.2243, max_length_m: float = 0.3153,
+                 min_length_m: float = THESIS_MIN_LENGTH_M,
+                 max_length_m: float = THESIS_MAX_LENGTH_M,
                  echo: bool = False, min_gap_s: float = 0.0,
                  gap_tolerance_s: float = 0.002) -> None:
         super().__init__(baud, wire_time)

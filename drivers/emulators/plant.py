@@ -24,6 +24,13 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from drivers import mightyzap_model as mz
+
+# The emulators' default pin-to-pin leg range when no device description gives one [m]
+# (about the thesis device's, app/data/thesis_device.toml).
+THESIS_MIN_LENGTH_M = 0.2243
+THESIS_MAX_LENGTH_M = 0.3153
+
 
 class Plant(Protocol):
     """A set of servo legs and an F/T sensor, in SI units; legs indexed 0..n_legs-1."""
@@ -80,8 +87,8 @@ class ServoPlant:
     at most at the speed limit; the reported force is a stiff spring on the error,
     clipped to the force limit. The wrench is whatever `wrench` is set to."""
 
-    def __init__(self, n_legs: int = 6, min_length_m: float = 0.2243,
-                 max_length_m: float = 0.3153, tau_s: float = 0.02,
+    def __init__(self, n_legs: int = 6, min_length_m: float = THESIS_MIN_LENGTH_M,
+                 max_length_m: float = THESIS_MAX_LENGTH_M, tau_s: float = 0.02,
                  stiffness_n_per_m: float = 20000.0) -> None:
         self.n_legs = n_legs
         self.min_length_m, self.max_length_m = min_length_m, max_length_m
@@ -91,8 +98,8 @@ class ServoPlant:
         self._x = np.full(n_legs, mid)
         self._v = np.zeros(n_legs)
         self._goal = np.full(n_legs, mid)
-        self._speed = np.full(n_legs, 0.084)
-        self._force_limit = np.full(n_legs, 60.0)
+        self._speed = np.full(n_legs, mz.NO_LOAD_SPEED_MPS)      # power-up Goal Speed
+        self._force_limit = np.full(n_legs, mz.stall_force_n(mz.DEFAULT_CURRENT_MA))
         self._on = np.ones(n_legs, dtype=bool)
         self.wrench = np.zeros(6)
 
