@@ -31,6 +31,8 @@ from app.devices.parts import (  # noqa: E402
     ROBOT_HEIGHT_M,
     ROBOT_RADIUS_M,
     ROD_RADIUS_M,
+    WHEEL_RADIUS_M,
+    WHEEL_TRACK_M,
     DeviceParts,
 )
 
@@ -110,9 +112,9 @@ def robot_mesh() -> trimesh.Trimesh:
         + np.pi / 4]
     wheels = []
     for side in (1.0, -1.0):
-        wheel = trimesh.creation.cylinder(radius=0.033, height=0.018, sections=SECTIONS)
+        wheel = trimesh.creation.cylinder(radius=WHEEL_RADIUS_M, height=0.018, sections=SECTIONS)
         wheel.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, (1, 0, 0)))
-        wheel.apply_translation((0.0, side * 0.08, 0.033))
+        wheel.apply_translation((0.0, side * WHEEL_TRACK_M / 2, WHEEL_RADIUS_M))
         wheels.append(coloured(wheel, (20, 20, 20)))
     caster = coloured(trimesh.creation.icosphere(subdivisions=2, radius=0.01), (150, 150, 150))
     caster.apply_translation((-0.07, 0.0, 0.01))

@@ -37,6 +37,8 @@ HANDLE_RADIUS_M = 0.012
 HANDLE_LENGTH_M = 0.070
 # TurtleBot3 Burger-like robot (real size [m]; the scene draws it at the world's scale)
 ROBOT_RADIUS_M = RobotConfig().radius_m   # the simulated robot's disc (sim.robot)
+WHEEL_TRACK_M = RobotConfig().wheel_separation_m   # between the wheels' centre planes
+WHEEL_RADIUS_M = 0.033          # drawn only: the simulated robot drives by wheel rim speeds
 ROBOT_HEIGHT_M = 0.192
 LASER_HEIGHT_M = 0.172          # lidar beam plane above the floor
 
