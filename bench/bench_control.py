@@ -19,11 +19,12 @@ from app.control.gains import GAIN_PRESETS
 from app.devices.description import DeviceDescription
 from app.devices.simulated import SimulatedDevice
 from app.haptics.tracking import eq38, run_tracking
+from app.model.kinematics import StewartGeometry
 from app.reproduce.tables import nominal_model
 from bench.timing import median_us
 
 
-def _setup():
+def _setup() -> tuple[DeviceDescription, StewartGeometry, SimulatedDevice, Controller]:
     desc = DeviceDescription.default()
     geo = desc.geometry()
     device = SimulatedDevice(desc, ft_noise=False)
@@ -62,7 +63,7 @@ def controller_step_us() -> float:
     ctrl.reset(inputs[0][1])
     state = {"i": 0}
 
-    def one():
+    def one() -> None:
         i = state["i"]
         if i == len(inputs):
             i = 0

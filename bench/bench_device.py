@@ -30,7 +30,7 @@ def plant_step_us() -> float:
     plant = MujocoDevice(DeviceDescription.default())
     tau = np.full(6, 2.5)
 
-    def tick():
+    def tick() -> None:
         plant.read_leg_lengths()
         plant.read_wrench()
         plant.set_leg_forces(tau)

@@ -32,6 +32,7 @@ from app.control.faults import FAULT_PRESETS
 from app.devices.description import DeviceDescription
 from app.devices.simulated import SimulatedDevice
 from app.haptics.build import HapticConfig, build_loop
+from app.haptics.loop import HapticLoop
 from app.haptics.operators import VirtualHand
 from app.reproduce.table9 import Table9Settings, operator
 from bench.timing import median_us
@@ -45,7 +46,7 @@ TABLE2_CONTROLLERS = 5
 TABLE2_SECONDS = 20.0
 
 
-def _loop(period: float = 0.001):
+def _loop(period: float = 0.001) -> HapticLoop:
     desc = DeviceDescription.default()
     loop = build_loop(SimulatedDevice(desc, period=period), desc,
                       HapticConfig(controller="proposed", faults=FAULT_PRESETS["haptic"]),
@@ -60,7 +61,9 @@ def _tick_and_step() -> tuple[float, float]:
     loop = _loop()
     for _ in range(10500):  # into the faults
         loop.tick()
-    plant = loop.device.plant
+    device = loop.device
+    assert isinstance(device, SimulatedDevice)  # _loop builds one: its MuJoCo plant is timed
+    plant = device.plant
     copy = mujoco.MjData(plant.model)
     mujoco.mj_copyData(copy, plant.model, plant.data)
     ticks, steps = [], []

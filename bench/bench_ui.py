@@ -19,6 +19,10 @@ import time
 from collections.abc import Callable
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from app.session.engine import SessionEngine
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -71,7 +75,7 @@ def _per_call_ms(fn: Callable[[], object], n: int) -> float:
     return (time.perf_counter() - t0) / n * 1e3
 
 
-def _snapshot():
+def _snapshot() -> SessionEngine:
     from app.session.process import EngineSpec, build_engine
 
     engine = build_engine(EngineSpec())

@@ -48,7 +48,7 @@ def world_step_us() -> float:
     sim = WorldSim(load_world("thesis-course"), seed=0)
     sim.set_command(0.22, 0.5)
 
-    def step():
+    def step() -> None:
         sim.step(0.01)
         if sim.time > 20.0:          # keep it near the start area's obstacles
             sim.reset()
