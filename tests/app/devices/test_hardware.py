@@ -211,7 +211,7 @@ def test_a_vanished_port_puts_the_loop_in_the_safe_state_with_the_reason(device,
     loop = build_loop(device, desc, HapticConfig())
     loop.reset()
     samples = [loop.tick() for _ in range(100)]
-    assert samples[-1].safety_state == SafetyState.RUNNING
+    assert samples[-1].safety_state == SafetyState.RUNNING, loop.safety.events
     device.hardware.vanish(port)
     samples = [loop.tick() for _ in range(800)]      # hold 0.5 s, then off
     assert loop.safety.state == SafetyState.OFF
