@@ -365,7 +365,7 @@ def _plate(joints: np.ndarray, thickness: float) -> tuple[np.ndarray, np.ndarray
     xy = joints[np.argsort(np.arctan2(joints[:, 1], joints[:, 0])), :2]
     n = len(xy)
     v = np.vstack([np.column_stack([xy, np.zeros(n)]), np.column_stack([xy, np.full(n, thickness)]),
-                   [[0, 0, 0], [0, 0, thickness]]]).astype(np.float32)
+                   np.array([[0.0, 0.0, 0.0], [0.0, 0.0, thickness]])]).astype(np.float32)
     faces = []
     for i in range(n):
         j = (i + 1) % n
