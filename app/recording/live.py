@@ -4,8 +4,8 @@
 recording: the `.viser` file comes from viser's scene serializer (scene messages
 and the wall-clock sleeps between frames, played back by viser's client with
 `?playbackPath=`); the time series is the headless runs' format
-(`app.recording.timeseries.COLUMNS`, `t` = the snapshot's mission time), one row
-a frame; the MCAP holds the Foxglove topics (`app.recording.mcap_file.McapBuffer`).
+(`app.recording.timeseries.COLUMNS`, `t` = the loop time of the snapshot's tick),
+one row a frame; the MCAP holds the Foxglove topics (`app.recording.mcap_file.McapBuffer`).
 Nothing here knows the UI: it is handed the viser server whose scene it records.
 """
 

@@ -17,6 +17,7 @@ import numpy as np
 @dataclass(frozen=True)
 class Snapshot:
     t: float                           # mission time [s]: time spent running
+    loop_t: float                      # the haptic loop's time [s] at this tick (every state)
     state: str                         # ready | running | paused | stopped | done
     status: str                        # one line for the status bar
     # device

@@ -6,12 +6,13 @@ engine) and streams the rows to a text stream in blocks of `BLOCK_ROWS`: a
 headless run's `timeseries.csv` (a row every 10 ticks, 100 Hz at 1 kHz) or the
 UI's in-memory `session.csv` (a row per UI frame, about 30 Hz).
 
-Columns (`COLUMNS`, units in the README): time [s]; measured pose and admittance
-reference [m, rad]; tracking error; handle x, y [m]; the hand's wrench (base
-frame) [N, N m]; feedback force (handle frame) [N]; commanded and applied leg
-forces [N]; per-leg rho and bias [N]; safety state (0 running, 1 holding,
-2 off); robot pose [m, rad], commanded and actual (v [m/s], omega [rad/s]);
-clearance [m]; collisions.
+Columns (`COLUMNS`, units in the README): the haptic loop's time [s] (it runs
+in every session state, so a UI recording's clock advances while paused);
+measured pose and admittance reference [m, rad]; tracking error; handle x, y
+[m]; the hand's wrench (base frame) [N, N m]; feedback force (handle frame)
+[N]; commanded and applied leg forces [N]; per-leg rho and bias [N]; safety
+state (0 running, 1 holding, 2 off); robot pose [m, rad], commanded and actual
+(v [m/s], omega [rad/s]); clearance [m]; collisions.
 
 What a run's metrics and figures need is kept as it goes: running sums
 (`TrackingStats`) and a thinned copy of the plotted columns (`PlotTrace`, at
@@ -47,7 +48,7 @@ class RecordedState(Protocol):
     """What one row records, named as in `Snapshot` (frames and units there)."""
 
     @property
-    def t(self) -> float: ...                       # [s]
+    def loop_t(self) -> float: ...                  # the haptic loop's time [s]: column t
     @property
     def pose(self) -> np.ndarray: ...               # (6,) [m, rad]
     @property
@@ -85,7 +86,7 @@ class RecordedState(Protocol):
 def timeseries_row(s: RecordedState) -> list[float]:
     """One row of `COLUMNS`."""
     f = s.feedback_force
-    return [s.t, *s.pose.tolist(), *s.reference.tolist(), *s.tracking_error.tolist(),
+    return [s.loop_t, *s.pose.tolist(), *s.reference.tolist(), *s.tracking_error.tolist(),
             *s.handle_xy[:2].tolist(), *s.wrench_hand.tolist(), float(f[0]), float(f[1]),
             *s.tau_command.tolist(), *s.tau_applied.tolist(), *s.rho.tolist(), *s.bias.tolist(),
             SAFETY_CODES[s.safety_state], *s.robot_pose, *s.robot_command, *s.robot_velocity,

@@ -278,7 +278,7 @@ class SessionEngine:
         safety = loop.safety
         status = self._status()
         return Snapshot(
-            t=self.mission_time, state=self.state, status=status,
+            t=self.mission_time, loop_t=s.t, state=self.state, status=status,
             controller=DISPLAY_NAMES[self.haptic.controller],
             gains_preset=self.gains_preset,
             pose=s.pose, reference=s.reference.pose, tracking_error=s.tracking_error,

@@ -129,7 +129,7 @@ def run_scenario(scenario: Scenario, out: Path | None = None,
 class EngineTick:
     """The engine's last tick as an `app.recording.timeseries.RecordedState`: what its
     `snapshot()` holds for the time series, without the snapshot's cost (the path,
-    the scan, the metrics); `t` is the tick's loop time [s]."""
+    the scan, the metrics)."""
 
     __slots__ = ("_s", "_e")
 
@@ -139,7 +139,7 @@ class EngineTick:
         self._s: HapticSample = engine.sample
         self._e = engine
 
-    t = property(lambda self: self._s.t)
+    loop_t = property(lambda self: self._s.t)
     pose = property(lambda self: self._s.pose)
     reference = property(lambda self: self._s.reference.pose)
     tracking_error = property(lambda self: self._s.tracking_error)

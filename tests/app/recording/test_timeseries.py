@@ -69,7 +69,7 @@ class _State:
 
     def __init__(self, k: int) -> None:
         v = float(k)
-        self.t = 0.01 * k
+        self.loop_t = 0.01 * k
         self.pose = self.reference = self.tracking_error = np.full(6, v)
         self.handle_xy = self.feedback_force = np.full(2, -v)
         self.wrench_hand = self.tau_command = self.tau_applied = np.full(6, 2 * v)
@@ -108,7 +108,8 @@ def _snapshot(k: int):
 
     s = _State(k)
     return Snapshot(
-        t=s.t, state="running", status="", controller="Proposed", gains_preset="simulation",
+        t=0.0, loop_t=s.loop_t, state="paused", status="", controller="Proposed",
+        gains_preset="simulation",
         pose=s.pose, reference=s.reference, tracking_error=s.tracking_error,
         handle_xy=s.handle_xy, wrench_hand=s.wrench_hand, wrench_sensor=np.zeros(6),
         feedback_force=s.feedback_force, tau_command=s.tau_command, tau_applied=s.tau_applied,

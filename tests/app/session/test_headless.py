@@ -113,7 +113,7 @@ def test_a_run_without_out_writes_nothing_and_returns_its_closed_device_and_even
 
 def test_the_engine_view_records_what_the_snapshot_shows():
     """The headless rows (a view of the engine) and the UI's rows (its snapshot) agree
-    column by column; only `t` differs in meaning (loop time against mission time)."""
+    column by column, the loop time `t` too (whatever the session's state)."""
     from app.recording.timeseries import COLUMNS, timeseries_row
     from app.session.build import build_engine
     from app.session.headless import EngineTick
@@ -123,9 +123,12 @@ def test_the_engine_view_records_what_the_snapshot_shows():
         engine.start()
         for _ in range(3000):   # 3 s: the robot moves, feedback and faults can show
             engine.step()
+        engine.pause()          # the mission clock stops, the loop's does not
+        for _ in range(7):
+            engine.step()
         a, b = timeseries_row(EngineTick(engine)), timeseries_row(engine.snapshot())
     finally:
         engine.device.close()
     assert len(a) == len(b) == len(COLUMNS)
-    assert a[1:] == b[1:] and abs(a[0] - b[0]) < 2e-3
+    assert a == b and a[0] == pytest.approx(3.006) and engine.snapshot().t < 3.001
     assert any(a[COLUMNS.index(c)] != 0 for c in ("robot_x", "cmd_v", "hand_fx"))
