@@ -9,8 +9,9 @@ centre P (the thesis's model). `com_offset` [m, platform frame] moves it, e.g.
 to fold a handle and sensor into the model: then the translational and
 rotational parts couple.
 
-The legs are not in the nominal model: their weight and inertia are the
-uncertainty the observers absorb (spec Section 1).
+The legs are not in this rigid-body model: their weight and inertia are
+uncertainty the observers absorb; only the `identified` (and an `estimated`) model
+carries them (docs/device.md).
 """
 
 from __future__ import annotations
