@@ -132,7 +132,8 @@ def nominal_model(desc, kind: str = "rigid-top", model_file: str | Path | None =
       MJCF built from the description, measured in MuJoCo (`ConstantDynamics`).
     - "estimated": the model `haptic-teleop identify` fitted, read from
       `model_file` (`app.model.model_file`).
-    The legs are in none of them: they stay the uncertainty the observers absorb.
+    Only "identified" and "estimated" carry the legs; in the others they stay the
+    uncertainty the observers absorb.
     """
     if kind == "estimated":
         from app.model.model_file import load_model
