@@ -76,9 +76,9 @@ def _per_call_ms(fn: Callable[[], object], n: int) -> float:
 
 
 def _snapshot() -> SessionEngine:
-    from app.session.process import EngineSpec, build_engine
+    from app.session.process import EngineSpec, engine_from_spec
 
-    engine = build_engine(EngineSpec())
+    engine = engine_from_spec(EngineSpec())
     engine.start()
     engine.set_hand_target((0.012, 0.004))
     for _ in range(1500):   # past the first scans, the robot moving

@@ -110,7 +110,6 @@ REGISTERS = {r.address: r for r in (
 
 # Baud Rate register codes (EM-M §4.4.4); 38400 needs firmware > 1.5.
 BAUD_CODES = {115200: 0x10, 57600: 0x20, 38400: 0x30, 19200: 0x40, 9600: 0x80}
-BAUD_FROM_CODE = {v: k for k, v in BAUD_CODES.items()}
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """MightyZap 12Lf driver: the IR Open Protocol on one RS-485 bus, over pyserial.
 
-`MightyZapBus` sends the seven instructions (echo, load, store, send,
+`MightyZapBus` sends the eight instructions (echo, load, store, send,
 execute, symmetric store, restart, factory reset) and typed calls on top of
 them. Packets come from `drivers.ir_protocol`; this module only does I/O.
 

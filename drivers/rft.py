@@ -59,7 +59,6 @@ class RftSensor:
         self.torque_divider = float(torque_divider)
         self.streaming = False
         self._parser = rp.RftFrameParser(rp.RESPONSE_LENGTH)
-        self._last: FtSample | None = None
 
     @property
     def bad_frames(self) -> int:
@@ -164,10 +163,6 @@ class RftSensor:
                 raise DriverTimeout(f"RFT sensor on {self.port.path}: no F/T frame within "
                                     f"{timeout * 1e3:.0f} ms (streaming={self.streaming})")
 
-    @property
-    def last_sample(self) -> FtSample | None:
-        return self._last
-
     def close(self) -> None:
         if self.streaming:
             with contextlib.suppress(DriverError):  # a vanished port: nothing to stop
@@ -180,8 +175,6 @@ class RftSensor:
         for response in rp.responses(self._parser.feed(chunk)):
             if response.response_id in (rp.READ_FT_ONCE, rp.START_FT_OUTPUT):
                 out.append(self._decode(response))
-        if out:
-            self._last = out[-1]
         return out
 
     def _decode(self, response: Response) -> FtSample:

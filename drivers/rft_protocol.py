@@ -46,7 +46,6 @@ COMMAND_NAMES = {
     SET_OUTPUT_RATE: "set output rate", READ_OUTPUT_RATE: "read output rate",
     SET_BIAS: "set bias", READ_OVERLOAD_COUNT: "read overload count",
 }
-NO_RESPONSE = frozenset({STOP_FT_OUTPUT, SET_BIAS})
 
 # Error codes of a failed setting (RM §3.6.19).
 ERROR_CODES = {0: "no error", 1: "unsupported command", 2: "parameter out of range",

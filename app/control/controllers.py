@@ -156,7 +156,7 @@ class SlidingModeController:
             self.observer = ESO2(g.eso2_alpha1, g.eso2_alpha2, g.mu)
         if self.observer is not None:
             self.observer.discretize(self.period)  # fail early on a bad period
-        self.observer_kind, self.law = observer, law
+        self.law = law
         self.leg_force_limit = None if leg_force_limit is None else float(leg_force_limit)
         model = dynamics.packed()
         self._model = model

@@ -163,7 +163,8 @@ FAULT_PRESETS: dict[str, FaultSet] = {
 
 @dataclass(frozen=True)
 class Disturbance:
-    """f_d = amplitude sin(omega t) on each of the six generalized-force axes (spec Section 2).
+    """f_d = amplitude sin(omega t) on each of the six generalized-force axes (thesis eq. 8;
+    docs/controllers.md, f_d).
 
     It enters the dynamics as F = M Xddot + V + G + f_d, so the environment pushes
     with -f_d. amplitude [N on x, y, z; N m per rad on the angles], omega [rad/s].

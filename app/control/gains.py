@@ -1,6 +1,6 @@
 """Controller and observer gains: the thesis's presets and user overrides.
 
-Presets (spec Section 5):
+Presets (values in docs/reproduce.md, Gain presets):
 
 - `simulation`: Tables 1 and 3 (k1 = 5, k2 = 2000, mu = 0.005);
 - `experiment`: Tables 5 and 7, also the haptic device (k1 = 0.1, k2 = 400, mu = 0.09);

@@ -31,8 +31,9 @@ alpha = (3, 3, 1)) and 2 mu (ESO2, alpha = (1, 1): two first-order filters of
 time constant mu each), not mu. ESO1's gains must be Hurwitz (alpha1 alpha2 >
 alpha3); `eso1_hurwitz_problem` says why not.
 
-NFTSMC and the outside baselines have no ESO: `FilteredDifference` gives them the
-velocity. All three are `Observer`s.
+NFTSMC and the outside baselines have no ESO. The baselines get the velocity from
+`FilteredDifference`; NFTSMC runs the same filtered difference inside the compiled
+`app.core.sliding_mode` kernel. ESO1, ESO2 and `FilteredDifference` are `Observer`s.
 """
 
 from __future__ import annotations

@@ -30,7 +30,6 @@ if TYPE_CHECKING:  # imported where used: the simulated device needs neither
     from drivers.calibration import LegCalibration
 
 DEVICE_KINDS = ("sim", "real", "emulated")
-DEFAULT_BAUD = ACTUATOR_BAUD  # the name app.session.build imports
 
 
 def open_device(kind: str, desc: DeviceDescription, *, seed: int = 0,

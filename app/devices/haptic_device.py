@@ -7,7 +7,8 @@ drivers (`app.devices.hardware`), and the test mock. One contract test
 
 Frames and units: leg lengths are pin-to-pin [m], legs in thesis order 1..6
 (index 0..5); the wrench is [fx, fy, fz (N), tx, ty, tz (N m)] in the F/T
-sensor frame, as the sensor reports it (platform-on-handle, before tare).
+sensor frame, as the sensor reports it: the wrench the handle applies to the sensor (a
+push along +x reads +fx), before tare.
 """
 
 from __future__ import annotations

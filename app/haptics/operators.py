@@ -147,10 +147,6 @@ class LiveHand:
         self._t_set = 0.0
         self._now = 0.0
 
-    @property
-    def holding(self) -> bool:
-        return self._to is not None
-
     def set_target(self, offset: np.ndarray) -> None:
         """Grab (or move) the handle towards `offset` (6,) from home [m, rad]."""
         with self._lock:

@@ -21,7 +21,6 @@ from app.errors import InputError
 from sim.table import MAX_DURATION_S, read_text
 
 WRENCH_COLUMNS = ("fx", "fy", "fz", "tx", "ty", "tz")
-POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
 
 
 class Signal(Protocol):

@@ -27,8 +27,6 @@ from app.model.dynamics import GRAVITY, ConstantDynamics
 from app.model.kinematics import StewartGeometry
 from sim.table import load_toml
 
-REQUIRED = ("mass", "com", "inertia")
-
 
 @dataclass(frozen=True)
 class EstimatedModel:

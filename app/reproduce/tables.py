@@ -73,7 +73,7 @@ NAMES = ("fig5", *TABLES)
 PLANTS = ("bare", "haptic")
 DEFAULT_NOMINAL = {"bare": "platform", "haptic": "rigid-top"}
 
-# Spec Section 6: thesis Tables 2, 4 (simulation) and 6, 8 (hardware), MAE per axis [m, rad].
+# The thesis's Tables 2, 4 (simulation) and 6, 8 (hardware), MAE per axis [m, rad].
 THESIS_MAE = {
     "simulation": {
         "NFTSMC": (4.726e-05, 1.383e-04, 4.755e-04, 0.0052, 0.0035, 3.136e-04),

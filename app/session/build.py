@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from app.devices.description import DeviceDescription
-from app.devices.factory import DEFAULT_BAUD, open_device
+from app.devices.factory import open_device
 from app.devices.haptic_device import HapticDevice
 from app.session.engine import SessionEngine
 from app.session.operators import ReplayOperator
@@ -17,6 +17,7 @@ from app.session.scenario import (
 from app.teleop.mapping import HandleMapping
 from app.teleop.pilot import Pilot
 from app.teleop.pilot_operator import PilotOperator
+from drivers.bus_defaults import ACTUATOR_BAUD
 from sim.world import WorldSpec
 from sim.world_file import load_world
 
@@ -35,7 +36,7 @@ def open_scenario_device(scenario: Scenario, desc: DeviceDescription) -> HapticD
         return SimulatedDevice(desc, seed=_seed(scenario), leg_noise_counts=d.leg_noise_counts)
     return open_device(d.backend, desc, seed=_seed(scenario), period=d.period,
                        actuators_port=d.actuators,
-                       ft_port=d.ft, baud=d.baud or DEFAULT_BAUD, calibration=d.calibration,
+                       ft_port=d.ft, baud=d.baud or ACTUATOR_BAUD, calibration=d.calibration,
                        **_bus_settings(d))
 
 

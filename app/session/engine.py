@@ -43,8 +43,7 @@ from app.teleop.mission import Mission
 from sim.world import WorldSpec
 from sim.world_sim import WorldSim, WorldSimConfig
 
-if TYPE_CHECKING:   # only types here (app.session.scenario imports this module)
-    from app.session.scenario import Scenario
+if TYPE_CHECKING:   # only a type here
     from sim.lidar import LaserScan
 
 
@@ -91,7 +90,6 @@ class SessionEngine:
         self.world_ticks = max(1, int(round(world_period / device.period)))
         self.events: list[str] = []
         self.gains_preset = "simulation"
-        self.scenario: Scenario | None = None  # the one it was built from, when it was
         self.on_tick: Callable[[SessionEngine], None] | None = None
         self.reset()
 
@@ -172,6 +170,11 @@ class SessionEngine:
     def clear_faults(self) -> None:
         self.loop.faults = NO_FAULTS
         self.events.append("faults cleared")
+
+    @property
+    def feedback_force(self) -> np.ndarray:
+        """The feedback force [N] (2,) handle frame rendered at the last world step (a copy)."""
+        return self._feedback_force.copy()
 
     def set_feedback(self, enabled: bool, gain: float | None = None) -> None:
         self.feedback.enabled = bool(enabled)

@@ -145,7 +145,7 @@ class EngineTick:
     tracking_error = property(lambda self: self._s.tracking_error)
     handle_xy = property(lambda self: self._s.handle_offset[:2])
     wrench_hand = property(lambda self: self._s.wrench_hand)
-    feedback_force = property(lambda self: self._e._feedback_force)  # noqa: SLF001 - no public one
+    feedback_force = property(lambda self: self._e.feedback_force)
     tau_command = property(lambda self: self._s.tau_command)
     tau_applied = property(lambda self: self._s.tau_applied)
     rho = property(lambda self: self._s.faults.rho)

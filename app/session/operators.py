@@ -2,7 +2,7 @@
 
 - `profile`: a wrench time series pushing the handle (CSV or generated signals);
 - `replay`: re-drives a recorded session's operator input, the hand's wrench of
-  every tick (`operator.npz` written by `app.recording.timeseries`), so the same
+  every tick (`operator.npz` written by `app.recording.operator_file`), so the same
   scenario and seed reproduce the run.
 """
 

@@ -86,24 +86,23 @@ class EngineSpec:
     publish_hz: float = 30.0
 
 
-def build_engine(spec: EngineSpec, device: HapticDevice | None = None) -> SessionEngine:
+def engine_from_spec(spec: EngineSpec, device: HapticDevice | None = None) -> SessionEngine:
     """A `SessionEngine` for `spec` (re-using `device` when given, e.g. on a world change).
 
     With a scenario file its whole session (device, controller, faults, world,
     operator) is built; otherwise the default scenario on `spec.world` with a live hand.
     """
     from app.devices.factory import open_device
-    from app.session.build import build_engine as from_scenario
-    from app.session.build import description_of
+    from app.session.build import build_engine, description_of
     from app.session.scenario import default_scenario, load_scenario, with_overrides
 
     if spec.scenario:
-        return from_scenario(load_scenario(spec.scenario), device=device)
+        return build_engine(load_scenario(spec.scenario), device=device)
     scenario = with_overrides(default_scenario(), world=spec.world, seed=spec.seed)
     if device is None:
         options: dict[str, Any] = dict(spec.device_options)  # open_device checks each one
         device = open_device(spec.device, description_of(scenario), seed=spec.seed, **options)
-    return from_scenario(scenario, device=device)
+    return build_engine(scenario, device=device)
 
 
 def dispatch(engine: SessionEngine, command: object, spec: EngineSpec) -> SessionEngine:
@@ -117,11 +116,11 @@ def dispatch(engine: SessionEngine, command: object, spec: EngineSpec) -> Sessio
         match command:
             case SetWorld(name=name):
                 engine.device.forces_off()
-                return build_engine(dataclasses.replace(spec, world=name, scenario=None),
+                return engine_from_spec(dataclasses.replace(spec, world=name, scenario=None),
                                     device=engine.device)
             case LoadScenario(path=path):
                 engine.device.forces_off()
-                return build_engine(dataclasses.replace(spec, scenario=path),
+                return engine_from_spec(dataclasses.replace(spec, scenario=path),
                                     device=engine.device)
             case _:
                 apply(engine, command)
@@ -269,7 +268,7 @@ def serve(spec: EngineSpec, commands: mp.Queue, shm_name: str, stop: threading.E
     signal.signal(signal.SIGINT, signal.SIG_IGN)   # the main process orders the shutdown
     channel = SnapshotChannel(shm_name)
     try:
-        engine = build_engine(spec)
+        engine = engine_from_spec(spec)
     except InputError as exc:
         channel.write(("error", str(exc)))
         ready.set()

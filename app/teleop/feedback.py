@@ -1,9 +1,10 @@
 """Force feedback rendered from the lidar: a handle-frame force [N] that pushes back.
 
 The latest scan's returns are stored as points in the world frame (using the
-robot pose when the scan was taken); every haptic tick they are re-expressed
-in the robot's current frame, so a 5 Hz scan gives a force that moves
-smoothly at the 1 kHz haptic rate as the robot moves (no 200 ms steps).
+robot pose when the scan was taken); at every world step (100 Hz) they are
+re-expressed in the robot's current frame, so a 5 Hz scan gives a force that
+follows the robot as it moves (no 200 ms steps); the session engine ramps it
+linearly over the next world period, so the handle feels no 10 ms steps either.
 
 For each return i, in the robot frame: p_i its position, rho_i = |p_i| - R
 the clearance from the robot's disc (radius R, the run's `RobotConfig.radius_m`),
@@ -30,8 +31,8 @@ obstacles at range_min on their beam (REP 117: "too close to measure").
 
 Continuity: every term is a continuous function of the robot pose and speed
 for a held scan (the sum has no normalization by the number of active beams,
-which would jump as beams enter). Points farther than d0 + `keep_margin_m`
-from the scan pose are dropped when a scan arrives; with the default 1 m
+which would jump as beams enter). Points farther than R + d0 + `keep_margin_m`
+from the robot's centre at the scan pose are dropped when a scan arrives; with the default 1 m
 margin, that matters only after 4.5 s without a new scan at the Burger's top speed
 (0.22 m/s). The TTC gate rho_i < d0 can switch a term on at a non-zero value only if
 v * tau_max > d0 (the defaults need v > 0.33 m/s, above the Burger's top speed).

@@ -19,9 +19,11 @@ import threading
 import time
 
 import viser
+from viser.theme import TitlebarConfig, TitlebarImage
 
 from app.errors import InputError
 from app.recording.live import LiveRecorder
+from app.scene.assets import logo_data_url
 from app.scene.view import SceneView
 from app.session.build import description_of
 from app.session.commands import Command, SetWorld
@@ -57,7 +59,10 @@ class UiApp:
             self.foxglove = FoxgloveLive(host, foxglove_port, self.desc.sensor.height)
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         server = self.server
-        server.gui.configure_theme(show_share_button=False, control_width="large")
+        logo = TitlebarImage(image_url_light=logo_data_url(), image_url_dark=None,
+                             image_alt="haptic-teleop", href=None)
+        server.gui.configure_theme(show_share_button=False, control_width="large",
+                                   titlebar_content=TitlebarConfig(buttons=None, image=logo))
         self.lock = ControlLock(on_release=self._deadman)
         self.gate = WidgetGate(server, self.lock, self._refuse_id)
         self.engine_down: str | None = None   # why the engine is not running, else None

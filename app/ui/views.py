@@ -47,9 +47,6 @@ class CameraViews:
             position, look_at = camera_presets(self.scene.spec, self.scene.desc)[name]
         _point(client, position, look_at)
 
-    def view_of(self, client_id: int) -> str | None:
-        return DRIVER if client_id in self._drivers else None
-
     def update(self, snap) -> None:
         """Move the Driver views' cameras to the robot's pose in `snap`."""
         self._robot_pose = tuple(snap.robot_pose)

@@ -120,10 +120,6 @@ class ServoPlant:
                                                        np.abs(self._goal - self._x)), self._x)
         self._v = v
 
-    def set_lengths(self, lengths_m) -> None:
-        """Teleport the legs (tests)."""
-        self._x = np.array(lengths_m, dtype=float)
-
     def lengths_m(self) -> np.ndarray:
         return self._x.copy()
 

@@ -170,10 +170,6 @@ class EmulatorProcess:
         """Valid packets the bus emulator received."""
         return self._query("bus_commands")
 
-    def bus_too_soon(self) -> int:
-        """Packets the bus emulator dropped for arriving inside its minimum gap."""
-        return self._query("bus_too_soon")
-
     def sensor_state(self) -> dict:
         """streaming, rate_hz, filter, bias (6,), frames_sent of the sensor emulator."""
         return self._query("sensor_state")
@@ -306,8 +302,6 @@ def _answer(hw: EmulatedHardware, request: tuple[Any, ...]) -> tuple[bool, Any]:
             return True, int.from_bytes(memory[address:address + size], "little")
         if name == "bus_commands":
             return True, hw.bus.commands
-        if name == "bus_too_soon":
-            return True, hw.bus.too_soon
         if name == "sensor_state":
             s = hw.sensor
             return True, dict(streaming=s.streaming, rate_hz=s.rate_hz, filter=s.filter,

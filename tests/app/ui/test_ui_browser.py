@@ -81,6 +81,13 @@ def test_page_loads_and_canvas_is_not_blank(app, page):
     assert len(np.unique(pixels.reshape(-1, 3)[::37], axis=0)) > 50
 
 
+def test_the_titlebar_shows_our_logo(app, page):
+    from app.scene.assets import logo_data_url
+
+    wait_for(lambda: page.locator('img[alt="haptic-teleop"]').count() > 0, timeout=30)
+    assert page.locator('img[alt="haptic-teleop"]').first.get_attribute("src") == logo_data_url()
+
+
 def test_overview_frames_the_device_and_the_world(app, page):
     """On load: the bounding box of what is drawn covers >= 40 % of the 1280x800 canvas.
     The panel, the orientation gizmo (bottom left) and toasts are not counted as drawn."""

@@ -31,7 +31,13 @@ from app.session.commands import (
     Start,
     UseLiveHand,
 )
-from app.session.process import EngineProcess, EngineSpec, SnapshotChannel, build_engine, dispatch
+from app.session.process import (
+    EngineProcess,
+    EngineSpec,
+    SnapshotChannel,
+    dispatch,
+    engine_from_spec,
+)
 from app.ui.control_lock import ControlLock
 from app.ui.hand import HAND_GAIN, target_from_drag
 from app.ui.panel import check_scenario_path, faulty_text
@@ -40,7 +46,7 @@ from tests.conftest import wait_for
 
 @pytest.fixture(scope="module")
 def engine():
-    return build_engine(EngineSpec())
+    return engine_from_spec(EngineSpec())
 
 
 def test_dispatch_applies_commands_by_type(engine):
@@ -173,7 +179,7 @@ class FakeEngine:
 def ui(engine):
     from app.ui.app import UiApp
 
-    fake = FakeEngine(build_engine(EngineSpec()).snapshot())
+    fake = FakeEngine(engine_from_spec(EngineSpec()).snapshot())
     app = UiApp(fake, port=0)
     yield app
     app.close()
