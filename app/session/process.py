@@ -7,11 +7,11 @@
 Commands are the frozen dataclasses of `app.session.commands`, applied by type.
 Why a process: in one process the GIL lets viser's setters push the 1 kHz
 loop's period p99 to about 5 ms (docs/ui.md).
-The snapshot channel is a seqlock over `multiprocessing.shared_memory`: the
-writer never blocks on a slow reader (latest wins), the reader retries a torn
-read. The simulated device is paced to absolute deadlines (sleep, then a short
-spin); hardware devices pace themselves in `step()`. The ticking thread runs
-at a real-time priority where the OS allows it (`app.session.priority`).
+Snapshots cross in an `app.session.snapshot_channel.SnapshotChannel` (latest
+wins; the writer never blocks on a slow reader). The simulated device is paced
+to absolute deadlines (sleep, then a short spin); hardware devices pace
+themselves in `step()`. The ticking thread runs at a real-time priority where the
+OS allows it (`app.session.priority`).
 
 An engine whose UI process died without a word (`kill -9`) notices within a
 snapshot period, e-stops and exits: never a real-time loop driving a device
@@ -26,14 +26,11 @@ from __future__ import annotations
 import dataclasses
 import multiprocessing as mp
 import os
-import pickle
 import queue
 import signal
-import struct
 import threading
 import time
 from dataclasses import dataclass
-from multiprocessing import shared_memory
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
@@ -58,14 +55,13 @@ from app.session.commands import (
     Start,
     UseLiveHand,
 )
+from app.session.snapshot_channel import SnapshotChannel
 
 if TYPE_CHECKING:   # the UI process imports this module; the engine's imports are heavy
     from app.devices.haptic_device import HapticDevice
     from app.recording.snapshot import Snapshot
     from app.session.engine import SessionEngine
 
-HEADER = struct.Struct("<QQ")      # sequence number (odd while writing), payload length [B]
-CHANNEL_BYTES = 4 << 20
 SPIN_S = 0.0002                    # spin the last 0.2 ms before a deadline (sleep overshoots)
 MAX_LAG_S = 0.05                   # further behind than this: drop the missed deadlines
 WINDOW = 1000                      # ticks in the timing statistics (1 s at 1 kHz)
@@ -164,58 +160,6 @@ def apply(engine: SessionEngine, command: object) -> None:
         case _:
             raise InputError(f"unknown command {command!r}; send one of the dataclasses of "
                              "app.session.commands")
-
-
-class SnapshotChannel:
-    """Latest-wins shared-memory slot for one pickled object (a seqlock)."""
-
-    def __init__(self, name: str | None = None, size: int = CHANNEL_BYTES) -> None:
-        self.shm = shared_memory.SharedMemory(name=name, create=name is None, size=size)
-        self.owner = name is None
-        self.name = self.shm.name
-        self._seq = 0
-        self._last_read = 0
-        if self.owner:
-            HEADER.pack_into(self._buf, 0, 0, 0)
-
-    @property
-    def _buf(self) -> memoryview:
-        buf = self.shm.buf
-        if buf is None:   # only after close()
-            raise RuntimeError("snapshot channel used after close()")
-        return buf
-
-    def write(self, obj: object) -> None:
-        data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
-        if len(data) > self.shm.size - HEADER.size:
-            return   # never expected: a path of 60 000 points; skip rather than corrupt
-        buf = self._buf
-        self._seq += 1
-        HEADER.pack_into(buf, 0, self._seq, 0)                     # odd: writing
-        buf[HEADER.size:HEADER.size + len(data)] = data
-        self._seq += 1
-        HEADER.pack_into(buf, 0, self._seq, len(data))
-
-    def read(self) -> Any:
-        """The newest object not read yet, or None."""
-        buf = self._buf
-        for _ in range(100):
-            seq, n = HEADER.unpack_from(buf, 0)
-            if seq == self._last_read or seq == 0:
-                return None
-            if seq % 2:
-                time.sleep(0.0001)
-                continue
-            data = bytes(buf[HEADER.size:HEADER.size + n])
-            if HEADER.unpack_from(buf, 0)[0] == seq:
-                self._last_read = seq
-                return pickle.loads(data)
-        return None
-
-    def close(self) -> None:
-        self.shm.close()
-        if self.owner:
-            self.shm.unlink()
 
 
 class LoopTimer:

@@ -17,8 +17,9 @@ import pytest
 from app.errors import InputError
 from app.session.commands import Start
 from app.session.priority import FIFO_PRIORITY, NICE, scheduling_policy
-from app.session.process import EngineProcess, EngineSpec, SnapshotChannel
+from app.session.process import EngineProcess, EngineSpec
 from app.session.scenario_check import check_scenario
+from app.session.snapshot_channel import SnapshotChannel
 from tests.conftest import wait_for
 
 

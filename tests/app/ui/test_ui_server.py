@@ -34,10 +34,10 @@ from app.session.commands import (
 from app.session.process import (
     EngineProcess,
     EngineSpec,
-    SnapshotChannel,
     dispatch,
     engine_from_spec,
 )
+from app.session.snapshot_channel import SnapshotChannel
 from app.ui.control_lock import ControlLock
 from app.ui.hand import HAND_GAIN, target_from_drag
 from app.ui.panel import check_scenario_path, faulty_text
