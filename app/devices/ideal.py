@@ -16,8 +16,8 @@ from app.devices.description import DeviceDescription
 from app.devices.haptic_device import HapticDevice, WrenchReading
 from app.errors import DeviceError
 from app.model.dynamics import NominalDynamics
-from app.model.kinematics import euler_rate_matrix, rotation
 from app.model.wrench import HandleWrench
+from sim.rotation import euler_rate_matrix, rotation
 
 
 class IdealDevice(HapticDevice):

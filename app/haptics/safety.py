@@ -92,6 +92,7 @@ class SafetySupervisor:
 
 _STATES = {kernels.RUNNING: SafetyState.RUNNING, kernels.HOLDING: SafetyState.HOLDING,
            kernels.OFF: SafetyState.OFF}
+SAFETY_CODES = {state: code for code, state in _STATES.items()}  # the kernel's code of a state
 
 
 def motion_message(code: int, value: float, config: SafetyConfig) -> str | None:

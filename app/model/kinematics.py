@@ -18,12 +18,7 @@ import numpy as np
 from app.core import kinematics as kernels
 from app.core.arrays import f64
 from app.errors import HapticTeleopError
-from sim.rotation import (  # the one home of the rotation maths; re-exported for app/
-    euler_rate_matrix,
-    euler_rate_matrix_dot,
-    rotation,
-    rpy_from_rotation,
-)
+from sim.rotation import rotation
 
 
 class KinematicsError(HapticTeleopError):
@@ -32,12 +27,6 @@ class KinematicsError(HapticTeleopError):
 
 class WorkspaceError(HapticTeleopError):
     """A pose needs a leg outside its stroke."""
-
-
-__all__ = [
-    "KinematicsError", "StewartGeometry", "WorkspaceError", "euler_rate_matrix",
-    "euler_rate_matrix_dot", "fk_failure", "rotation", "rpy_from_rotation", "stroke_message",
-]
 
 
 def stroke_message(leg: int, info: np.ndarray) -> str:

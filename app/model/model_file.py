@@ -78,7 +78,7 @@ def body_terms_at(pose, mass: float, com, inertia) -> tuple[np.ndarray, np.ndarr
 
     com: (3,) [m] platform frame; inertia: (6,) about the COM, platform axes [kg m^2].
     """
-    from app.model.kinematics import euler_rate_matrix, rotation
+    from sim.rotation import euler_rate_matrix, rotation
 
     rpy = np.asarray(pose, float)[3:6]
     R, E = rotation(rpy), euler_rate_matrix(rpy)
@@ -93,7 +93,7 @@ def body_terms_at(pose, mass: float, com, inertia) -> tuple[np.ndarray, np.ndarr
 
 def leg_axes(geometry, pose) -> np.ndarray:
     """Unit vectors (6, 3) from base joint to platform joint, world frame."""
-    from app.model.kinematics import rotation
+    from sim.rotation import rotation
 
     p = np.asarray(pose, float)
     tips = p[:3] + geometry.platform_joints @ rotation(p[3:6]).T

@@ -21,7 +21,7 @@ import numpy as np
 
 from app.core import tick
 from app.model.dynamics import GRAVITY
-from app.model.kinematics import rotation
+from sim.rotation import rotation
 
 
 @dataclass

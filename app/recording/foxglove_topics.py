@@ -43,8 +43,8 @@ from foxglove.messages import (
 from viser import transforms as vtf
 
 from app.devices.parts import LASER_HEIGHT_M
-from app.model.kinematics import rotation
 from app.recording.snapshot import Snapshot
+from sim.rotation import rotation
 
 WORLD, ROBOT, LASER = "world", "robot", "laser"
 BASE, PLATFORM, HANDLE = "base", "platform", "handle"

@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from app.haptics.safety import SafetyState
+
 
 @dataclass(frozen=True)
 class Snapshot:
@@ -37,7 +39,7 @@ class Snapshot:
     bias: np.ndarray                   # bias per leg (6,) [N]
     faulty: tuple[bool, ...]           # per leg
     faults_name: str
-    safety_state: str                  # running | holding | off
+    safety_state: SafetyState          # running | holding | off
     safety_reason: str | None
     feedback_enabled: bool
     hand_target: np.ndarray | None     # the live/scripted hand's target offset (6,), None = off

@@ -27,6 +27,8 @@ from typing import Protocol, TextIO
 
 import numpy as np
 
+from app.haptics.safety import SAFETY_CODES, SafetyState
+
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 LEGS = tuple(str(i) for i in range(1, 7))
 COLUMNS = (("t",) + tuple(f"pose_{a}" for a in AXES) + tuple(f"ref_{a}" for a in AXES)
@@ -37,7 +39,6 @@ COLUMNS = (("t",) + tuple(f"pose_{a}" for a in AXES) + tuple(f"ref_{a}" for a in
            + tuple(f"rho_{i}" for i in LEGS) + tuple(f"bias_{i}" for i in LEGS)
            + ("safety", "robot_x", "robot_y", "robot_yaw", "cmd_v", "cmd_omega",
               "robot_v", "robot_omega", "clearance", "collisions"))
-SAFETY_CODES = {"running": 0, "holding": 1, "off": 2}
 PLOT_COLUMNS = ("t", "handle_x", "handle_y", "hand_fx", "hand_fy", "feedback_fx", "feedback_fy",
                 "robot_x", "robot_y", "robot_yaw")
 BLOCK_ROWS = 1000  # time-series rows buffered per write
@@ -70,7 +71,7 @@ class RecordedState(Protocol):
     @property
     def bias(self) -> np.ndarray: ...               # (6,) [N]
     @property
-    def safety_state(self) -> str: ...              # running | holding | off
+    def safety_state(self) -> SafetyState: ...      # running | holding | off
     @property
     def robot_pose(self) -> tuple[float, float, float]: ...
     @property

@@ -136,7 +136,7 @@ def _L(v: np.ndarray) -> np.ndarray:
 
 def regression(geometry: StewartGeometry, rec: Recording) -> tuple[np.ndarray, np.ndarray]:
     """(A (6N, 11), y (6N,)): the regressor rows and the actuators' wrench (body frame)."""
-    from app.model.kinematics import euler_rate_matrix, euler_rate_matrix_dot, rotation
+    from sim.rotation import euler_rate_matrix, euler_rate_matrix_dot, rotation
 
     dt = float(rec.t[1] - rec.t[0])
     guess = geometry.home

@@ -29,8 +29,8 @@ from app.devices.parts import (
     PLATFORM_THICKNESS_M,
     DeviceParts,
 )
-from app.model.kinematics import rotation
 from app.scene.assets import mesh_bytes, mesh_device_name
+from sim.rotation import rotation
 from sim.world import Box, Cylinder, Wall, WorldSpec
 
 WORLD_SCALE = 0.1                  # scene metres per world metre

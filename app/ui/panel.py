@@ -70,8 +70,8 @@ def status_text(snap: Snapshot, timing: dict[str, Any], engine_down: str | None 
     if engine_down is not None:
         return (f"**Status:** engine process {engine_down} · the device is not driven · "
                 "press Restart engine")
-    device = snap.safety_state
-    if snap.safety_reason and device != SafetyState.RUNNING:
+    device = str(snap.safety_state)
+    if snap.safety_reason and snap.safety_state != SafetyState.RUNNING:
         device += f" ({snap.safety_reason})"
     x, y, _ = snap.robot_pose
     m = snap.mission

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from app.model.kinematics import rotation
 from sim.mujoco_device import MujocoDevice
+from sim.rotation import rotation
 from tests.conftest import thesis_trajectory
 
 

@@ -3,14 +3,9 @@ import numpy as np
 import pytest
 
 from app.devices.description import DeviceDescription
-from app.model.kinematics import (
-    KinematicsError,
-    WorkspaceError,
-    euler_rate_matrix,
-    rotation,
-    rpy_from_rotation,
-)
+from app.model.kinematics import KinematicsError, WorkspaceError
 from sim.mujoco_device import MujocoDevice
+from sim.rotation import euler_rate_matrix, rotation, rpy_from_rotation
 
 SPAN = np.array([0.02, 0.02, 0.02, 0.12, 0.12, 0.15])  # reachable random-pose box around home
 

@@ -1,8 +1,8 @@
 import numpy as np
 
 from app.devices.simulated import SimulatedDevice
-from app.model.kinematics import rotation
 from app.model.wrench import HandleWrench
+from sim.rotation import rotation
 
 
 def test_tare_removes_the_handle_weight(desc):
